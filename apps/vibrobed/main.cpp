@@ -120,13 +120,13 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
 
-    std::unique_ptr<TrajectoryWriter<2>> trajectory;
+    std::optional<AnyTrajectoryWriter> trajectory;
     if (c.output.snapshot_interval > 0)
-        trajectory = make_trajectory_writer<2>(c.output.trajectory, out_dir, trajectory_info(c));
+        trajectory.emplace(c.output.trajectory, out_dir, trajectory_info(c));
     Progress progress(!quiet && isatty(STDERR_FILENO));
     RunCallbacks cb;
     cb.progress = [&](double f) { progress.update(f); };
-    cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
+    cb.frame = [&](const AnySnapshot& s, std::size_t cycle) {
         if (trajectory) trajectory->write(s, cycle);
     };
     RunResult r = run_scenario(c, cb);

@@ -125,7 +125,8 @@ SmallRun run_small_bed(const fs::path& dir, const std::string& engine = "md") {
     for (const auto& f : trajectory_format_names())
         writers.push_back(make_trajectory_writer<2>(f, dir.string(), info));
     RunCallbacks cb;
-    cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
+    cb.frame = [&](const AnySnapshot& any, std::size_t cycle) {
+        const auto& s = std::get<Snapshot<2>>(any);
         r.frames.push_back({s, cycle});
         for (auto& w : writers) w->write(s, cycle);
     };
@@ -284,7 +285,7 @@ TEST(Trajectory, FramesDoNotChangeTheMeasurement) {
                                                         "output.snapshot_interval=0"});
         std::size_t frames = 0;
         RunCallbacks cb;
-        cb.frame = [&](const Snapshot<2>&, std::size_t) { ++frames; };
+        cb.frame = [&](const AnySnapshot&, std::size_t) { ++frames; };
         const auto a = run_scenario(with, cb);
         const auto b = run_scenario(without, cb);
         EXPECT_EQ(frames, 3u) << engine;

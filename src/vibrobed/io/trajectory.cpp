@@ -1,5 +1,6 @@
 #include "vibrobed/io/trajectory.hpp"
 
+#include "vibrobed/core/dimension.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory_h5md.hpp"
@@ -8,6 +9,7 @@
 
 #include <array>
 #include <filesystem>
+#include <stdexcept>
 #include <string_view>
 
 namespace vibrobed {
@@ -90,5 +92,34 @@ template std::unique_ptr<TrajectoryWriter<2>>
 make_trajectory_writer<2>(const std::string&, const std::string&, const TrajectoryInfo&);
 template std::unique_ptr<TrajectoryWriter<3>>
 make_trajectory_writer<3>(const std::string&, const std::string&, const TrajectoryInfo&);
+
+AnyTrajectoryWriter::AnyTrajectoryWriter(const std::string& format, const std::string& dir,
+                                         const TrajectoryInfo& info)
+    : writer_(with_dimension(info.dimension, [&](auto d) -> decltype(writer_) {
+          return make_trajectory_writer<decltype(d)::value>(format, dir, info);
+      })) {}
+
+void AnyTrajectoryWriter::write(const AnySnapshot& snapshot, std::size_t cycle) {
+    std::visit(
+        [&](auto& w) {
+            std::visit(
+                [&](const auto& s) {
+                    if constexpr (requires { w->write(s, cycle); }) w->write(s, cycle);
+                    else
+                        throw std::invalid_argument(
+                            "AnyTrajectoryWriter: a frame of another dimension");
+                },
+                snapshot);
+        },
+        writer_);
+}
+
+void AnyTrajectoryWriter::commit() {
+    std::visit([](auto& w) { w->commit(); }, writer_);
+}
+
+std::size_t AnyTrajectoryWriter::frames() const {
+    return std::visit([](const auto& w) { return w->frames(); }, writer_);
+}
 
 } // namespace vibrobed

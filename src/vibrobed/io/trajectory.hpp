@@ -12,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace vibrobed {
@@ -74,6 +75,25 @@ template <int Dim>
 [[nodiscard]] std::unique_ptr<TrajectoryWriter<Dim>>
 make_trajectory_writer(const std::string& format, const std::string& dir,
                        const TrajectoryInfo& info);
+
+/// A trajectory writer of the run's dimension (info.dimension), chosen once at run time:
+/// what the CLI holds, fed with the runner's AnySnapshot frames.
+class AnyTrajectoryWriter {
+  public:
+    /// A writer of the named format for info.dimension in directory dir. Throws InputError
+    /// for an unknown format or dimension.
+    AnyTrajectoryWriter(const std::string& format, const std::string& dir,
+                        const TrajectoryInfo& info);
+    /// Appends a frame; throws std::invalid_argument if its dimension is not the writer's.
+    void write(const AnySnapshot& snapshot, std::size_t cycle);
+    void commit();
+    [[nodiscard]] std::size_t frames() const;
+
+  private:
+    std::variant<std::unique_ptr<TrajectoryWriter<1>>, std::unique_ptr<TrajectoryWriter<2>>,
+                 std::unique_ptr<TrajectoryWriter<3>>>
+        writer_;
+};
 
 extern template std::unique_ptr<TrajectoryWriter<1>>
 make_trajectory_writer<1>(const std::string&, const std::string&, const TrajectoryInfo&);

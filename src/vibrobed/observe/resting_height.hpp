@@ -55,6 +55,31 @@ template <class BoxLike> Floor floor_of(const BoxLike& box, int dim) {
 /// Floor area per bead of a close-packed hexagonal layer, A1 = sqrt(3) d0^2 / 2 [m^2].
 inline double hexagonal_area_per_bead(double d0) { return std::sqrt(3.0) * d0 * d0 / 2.0; }
 
+/// The floor's measure A [m^(D-1)]: 1 for the column (dimensionless), the width L [m] of a
+/// line, the area W D or pi R^2 [m^2] of a rectangle or disc.
+inline double floor_measure(const Floor& f) {
+    switch (f.shape) {
+    case FloorShape::column: return 1.0;
+    case FloorShape::line: return f.width;
+    case FloorShape::rectangle: return f.width * f.depth;
+    case FloorShape::disc: return std::numbers::pi * f.radius * f.radius;
+    }
+    return 1.0;
+}
+
+/// Beads one layer of the floor holds without losses at walls (dimensionless): 1 (column),
+/// L/d0 (line), A/A1 (rectangle, disc). A size scale (the runner's first profile range),
+/// not n_b.
+inline double layer_capacity(const Floor& f, double d0) {
+    switch (f.shape) {
+    case FloorShape::column: return 1.0;
+    case FloorShape::line: return f.width / d0;
+    case FloorShape::rectangle:
+    case FloorShape::disc: return floor_measure(f) / hexagonal_area_per_bead(d0);
+    }
+    return 1.0;
+}
+
 /// Loss lambda d0 in the direction across the rows of a hexagonal layer between two walls
 /// parallel to the rows (dimensionless lambda = 1 - sqrt(3)/4): in the densest stacking (ABAB)
 /// a layer touching both walls holds (D - d0)/p + 1 rows, p = sqrt(3) d0/2, the layer in its

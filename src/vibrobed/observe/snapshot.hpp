@@ -3,6 +3,7 @@
 // functions of a Snapshot and never know which engine produced it (STYLE.md §3).
 #include "vibrobed/core/vec.hpp"
 
+#include <variant>
 #include <vector>
 
 namespace vibrobed {
@@ -31,5 +32,10 @@ template <int Dim> struct Snapshot {
 
     [[nodiscard]] std::size_t size() const { return position.size(); }
 };
+
+/// A snapshot of any dimension: what dimension-neutral code (the runner's results, frame
+/// callbacks, trajectory writers chosen at run time) passes around. The runner turns the
+/// scenario's dimension into the template argument once (core/dimension.hpp).
+using AnySnapshot = std::variant<Snapshot<1>, Snapshot<2>, Snapshot<3>>;
 
 } // namespace vibrobed

@@ -574,7 +574,9 @@ PaperResult fig1(const PaperOptions& o, const std::function<void(std::size_t, st
             }
             try {
                 RunCallbacks cb;
-                cb.frame = [&outs, k](const Snapshot<2>& s, std::size_t) { outs[k].last = s; };
+                cb.frame = [&outs, k](const AnySnapshot& s, std::size_t) {
+                    outs[k].last = std::get<Snapshot<2>>(s);
+                };
                 const auto r = run_scenario(configs[k], cb);
                 outs[k].obs = r.observables;
                 outs[k].profile = profile_csv(r.measurement, resolved_json(configs[k]));

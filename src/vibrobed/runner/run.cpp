@@ -1,10 +1,12 @@
 #include "vibrobed/runner/run.hpp"
 
+#include "vibrobed/core/dimension.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/md/md_engine.hpp"
 #include "vibrobed/observe/com_height.hpp"
+#include "vibrobed/observe/resting_height.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
 #ifdef VIBROBED_HAVE_ED
 #include "vibrobed/ed/ed_engine.hpp"
@@ -17,30 +19,79 @@
 namespace vibrobed {
 namespace {
 
+// The dimension: Scenario::dim becomes the template argument D exactly once per entry point
+// (preflight, derived_parameters, run_scenario), through in_dimension below; everything
+// after that is the same code for 1, 2 and 3 dimensions. What differs between dimensions
+// is the container's floor (observe/resting_height.hpp: n_b, h_cm0 and the floor measure),
+// never an `if` on the dimension here.
+
+/// Calls f(std::integral_constant<int, D>{}) for D = config.scenario.dim.
+template <class F> decltype(auto) in_dimension(const RunConfig& c, F&& f) {
+    return with_dimension(c.scenario.dim, std::forward<F>(f));
+}
+
 double sample_interval(const RunConfig& c) {
     return c.period() / static_cast<double>(c.run.samples_per_cycle);
 }
 
-/// The initial speed bound of md_speed_bound, which only the Hertz time step needs (the
-/// initial state is built for it; the linear law's contact time does not depend on speed).
-double initial_speed_bound_of(const RunConfig& c) {
-    if (c.scenario.contact.model != NormalLaw::hertz || c.engine != EngineKind::md) return 0.0;
-    return initial_speed_bound(build_initial_state<2>(c.scenario), c.scenario.gravity);
+/// The engine's packing options: the ED lattice is built with its play (touching beads of
+/// an elastic lattice would collide simultaneously at t = 0), the MD lattice touching.
+PackingOptions packing_options_of(const RunConfig& c) {
+    return PackingOptions{.play = c.engine == EngineKind::ed ? ed_lattice_play : 0.0};
 }
 
+template <int D> ParticleState<D> initial_state_of(const RunConfig& c) {
+    return build_initial_state<D>(c.scenario, packing_options_of(c));
+}
+
+/// The bound of md_speed_bound, which only the Hertz time step needs (the linear law's
+/// contact time does not depend on speed).
+template <int D>
+double initial_speed_bound_of(const RunConfig& c, const ParticleState<D>& init) {
+    if (c.scenario.contact.model != NormalLaw::hertz || c.engine != EngineKind::md) return 0.0;
+    return initial_speed_bound(init, c.scenario.gravity);
+}
+
+/// The same, building the initial state in the scenario's dimension (only for Hertz).
+double initial_speed_bound_of(const RunConfig& c) {
+    if (c.scenario.contact.model != NormalLaw::hertz || c.engine != EngineKind::md) return 0.0;
+    return in_dimension(c, [&](auto d) {
+        return initial_speed_bound(initial_state_of<decltype(d)::value>(c), c.scenario.gravity);
+    });
+}
+
+Floor floor_of_scenario(const Scenario& s) { return floor_of(s.box, s.dim); }
+
+/// n_b (dimensionless) of the container's floor: Eq. 14's L/d0 - 1/2 in 2D, 1 for the
+/// column, the areal measure of docs/physics.md in 3D.
 double beads_per_layer_of(const Scenario& s) {
-    return beads_per_layer(s.box.width, s.particles.diameter, s.box.periodic_sides());
+    return beads_per_layer(floor_of_scenario(s), s.particles.diameter);
+}
+
+/// h_cm0 [m] of n beads on the container's floor (Eq. 14 in 2D, N d0/2 in 1D).
+double resting_height_of(const Scenario& s, double n) {
+    return resting_com_height(floor_of_scenario(s), n, s.particles.diameter);
+}
+
+/// The floor's measure A [m^(D-1)] (observe/resting_height.hpp).
+double floor_measure(const Scenario& s) { return floor_measure(floor_of_scenario(s)); }
+
+/// d0^(D-1) [m^(D-1)], the cross-section that goes with floor_measure.
+double cross_section_scale(const Scenario& s) {
+    double a = 1.0;
+    for (int k = 1; k < s.dim; ++k) a *= s.particles.diameter;
+    return a;
 }
 
 template <class E>
 void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, RunResult& out) {
     auto on_frame = [&](const auto& snap, std::size_t cycle) {
-        if constexpr (E::dim == 2)
-            if (cb.frame) cb.frame(snap, cycle);
+        if (cb.frame) cb.frame(AnySnapshot{snap}, cycle);
     };
     auto on_progress = [&](double f) {
         if (cb.progress) cb.progress(f);
     };
+    engine.set_cancel_token(cb.cancel);
     out.measurement = sample(engine, sampling_plan(c), on_frame, on_progress, cb.cancel);
     out.stats = engine.stats();
     out.final_state = engine.snapshot();
@@ -53,7 +104,7 @@ Observables observables_of(const RunConfig& c, const Measurement& m, const Engin
     const double n = static_cast<double>(beads);
     const double d0 = s.particles.diameter;
     const double nb = beads_per_layer_of(s);
-    const double h0 = resting_com_height(n, nb, d0);
+    const double h0 = resting_height_of(s, n);
     const double tc = s.contact.contact_time;
     Observables o;
     o.h_cm_phase0 = m.com_height_phase0.mean;
@@ -76,9 +127,13 @@ Observables observables_of(const RunConfig& c, const Measurement& m, const Engin
             if (tc > 0.0) o.sigma = t_ev / tc;
         }
     }
-    // The paper's estimate t_ev ~ l / v_bar with l = (h_cm - h_cm0) L / (N d0) (after Eq. 12).
+    // The paper's estimate t_ev ~ l / v_bar with l = (h_cm - h_cm0) L / (N d0) (after Eq. 12),
+    // in D dimensions l = (h_cm - h_cm0) A / (N d0^(D-1)): the volume of the raised bed per
+    // bead over the bead's cross-section d0^(D-1), A the floor measure (L in 2D, the floor
+    // area in 3D, 1 in 1D, where l is the mean gap (h_cm - h_cm0)/N).
     const double vbar = std::sqrt(m.mean_square_speed);
-    const double l = (m.com_height_phase0.mean - h0) * s.box.width / (n * d0);
+    const double l =
+        (m.com_height_phase0.mean - h0) * floor_measure(s) / (n * cross_section_scale(s));
     if (tc > 0.0 && vbar > 0.0 && l > 0.0) o.sigma_paper_estimate = l / vbar / tc;
     o.max_overlap = stats.max_overlap;
     o.max_overlap_over_d = stats.max_overlap / d0;
@@ -110,11 +165,13 @@ SamplingPlan sampling_plan(const RunConfig& c) {
     p.samples_per_cycle = c.run.samples_per_cycle;
     p.gravity = c.scenario.gravity;
     p.profile_bins = c.output.profile_bins;
-    // Start the histogram at 8 dense heights; it doubles as needed.
-    p.profile_initial_height = 8.0 * c.scenario.particles.diameter *
-                               std::max(1.0, static_cast<double>(c.scenario.particles.count) /
-                                                 std::max(1.0, c.scenario.box.width /
-                                                                   c.scenario.particles.diameter));
+    // Start the histogram at 8 dense heights (N over the beads a layer could hold without
+    // wall losses, in bead diameters); it doubles as needed.
+    const Scenario& s = c.scenario;
+    const double layer = layer_capacity(floor_of_scenario(s), s.particles.diameter);
+    p.profile_initial_height =
+        8.0 * s.particles.diameter *
+        std::max(1.0, static_cast<double>(s.particles.count) / std::max(1.0, layer));
     p.profile_all_phases = c.output.profile_all_phases;
     p.snapshot_interval = c.output.snapshot_interval;
     return p;
@@ -180,7 +237,7 @@ DerivedParameters derived_parameters(const RunConfig& c) {
     const double nb = beads_per_layer_of(s);
     const double n = static_cast<double>(s.particles.count);
     d.n_b = nb;
-    d.h_cm0 = resting_com_height(n, nb, s.particles.diameter);
+    d.h_cm0 = resting_height_of(s, n);
     d.X = dissipation_parameter(n, nb, s.contact.restitution);
     d.sample_interval = sample_interval(c);
     if (c.engine == EngineKind::md && tc_min) {
@@ -195,17 +252,17 @@ DerivedParameters derived_parameters(const RunConfig& c) {
 
 void preflight(const RunConfig& c) {
     c.scenario.validate();
-    if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
-    (void)build_initial_state<2>(c.scenario);
+    in_dimension(c, [&](auto d) { (void)initial_state_of<decltype(d)::value>(c); });
 }
 
-RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
+namespace {
+
+/// run_scenario in D dimensions.
+template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
     const auto start = std::chrono::steady_clock::now();
-    c.scenario.validate();
-    if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
     RunResult out;
     out.derived = derived_parameters(c);
-    const auto init = build_initial_state<2>(c.scenario);
+    const auto init = initial_state_of<D>(c);
     std::optional<std::uint64_t> events;
     if (c.engine == EngineKind::md) {
         const MdOptions o = resolved_md_options(c);
@@ -214,11 +271,11 @@ RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
             out.warnings.push_back(fmt::format(
                 "time step {:.3g} s exceeds t_c/40 = {:.3g} s (the paper's bound)", o.timestep,
                 tcmin / 40.0));
-        MdEngine<2> engine(c.scenario, o, init);
+        MdEngine<D> engine(c.scenario, o, init);
         run_engine(engine, c, cb, out);
     } else {
 #ifdef VIBROBED_HAVE_ED
-        EdEngine<2> engine(c.scenario, c.ed, init);
+        EdEngine<D> engine(c.scenario, c.ed, init);
         run_engine(engine, c, cb, out);
         events = engine.events();
 #else
@@ -250,6 +307,13 @@ RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
             *sigma));
     for (const auto& w : out.stats.warnings) out.warnings.push_back(w);
     return out;
+}
+
+} // namespace
+
+RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
+    c.scenario.validate();
+    return in_dimension(c, [&](auto d) { return run_in<decltype(d)::value>(c, cb); });
 }
 
 Summary make_summary(const RunConfig& c, const RunResult& r) {

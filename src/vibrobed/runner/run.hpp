@@ -23,15 +23,14 @@ struct RunCallbacks {
     /// Fraction of the run done, after every cycle. May throw (e.g. Cancelled) to stop the
     /// run; the exception propagates out of run_scenario.
     std::function<void(double)> progress;
-    /// Phase-zero frames (2D), every output.snapshot_interval measurement cycles.
-    std::function<void(const Snapshot<2>&, std::size_t cycle)> frame;
+    /// Phase-zero frames, every output.snapshot_interval measurement cycles, in the
+    /// scenario's dimension (std::visit the variant, or std::get<Snapshot<D>> when D is
+    /// known).
+    std::function<void(const AnySnapshot&, std::size_t cycle)> frame;
     /// Checked between samples (and by the engines inside their loops): once requested,
     /// the run stops with Cancelled. Not owned; may be null.
     const CancelToken* cancel = nullptr;
 };
-
-/// A snapshot of any dimension (the runner dispatches on Scenario::dim once).
-using AnySnapshot = std::variant<Snapshot<1>, Snapshot<2>, Snapshot<3>>;
 
 struct RunResult {
     Measurement measurement;
