@@ -3,6 +3,7 @@
 #include "vibrobed/core/assert.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/fp_env.hpp"
+#include "vibrobed/md/cylinder_wall.hpp"
 #include "vibrobed/md/gear5.hpp"
 
 #include <algorithm>
@@ -34,6 +35,13 @@ template <int Dim> double initial_speed_bound(const ParticleState<Dim>& init, do
 namespace {
 
 constexpr std::uint64_t kCancelCheckSteps = 256;
+
+/// The unit vector sign * e_axis: the inward normal of a flat wall or the plate.
+template <int Dim> constexpr Vec<Dim> axis_normal(int axis, double sign) {
+    Vec<Dim> n{};
+    n[static_cast<std::size_t>(axis)] = sign;
+    return n;
+}
 
 template <int Dim> constexpr int S = spin_components<Dim>;
 
@@ -79,7 +87,7 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
         const bool vertical = (k == Dim - 1);
         p.domain.periodic[k] = vertical ? scenario.box.periodic_vertical()
                                         : scenario.box.periodic_sides();
-        p.domain.period[k] = vertical ? scenario.box.height : scenario.box.width;
+        p.domain.period[k] = vertical ? scenario.box.height : scenario.box.extent(k);
     }
     p.skin = options.skin > 0.0 ? options.skin : 0.5 * scenario.particles.diameter;
     p.rebuild_threshold = 0.5 * p.skin / std::sqrt(static_cast<double>(Dim));
@@ -317,12 +325,19 @@ void MdEngine<Dim>::compute_forces(const Law& law, double zp, double vp, const d
 
     // Walls, lid and plate: partners of infinite mass, the same law with the bead's own wall
     // coefficients (wall_contact below). The tests here are the whole cost for beads that
-    // touch nothing.
+    // touch nothing. Side walls: at x_k = 0 and x_k = L_k along every horizontal axis (the
+    // box's width and depth), or, for a cylinder, the curved wall as the plane tangent at
+    // the contact point (md/cylinder_wall.hpp) on face 0's bit (a cylinder has no flat side
+    // faces).
     const auto& box = p.scenario.box;
     const bool plate = box.has_plate();
     const bool lid = box.has_lid();
-    const bool walls = !box.periodic_sides();
-    const double L = box.width, H = box.height;
+    const bool cylinder = Dim == 3 && box.cylinder();
+    const bool walls = !box.periodic_sides() && !cylinder;
+    std::array<double, (Dim > 1 ? Dim - 1 : 1)> L{};
+    for (int k = 0; k < Dim - 1; ++k) L[k] = box.extent(k);
+    const double H = box.height;
+    const double axis = box.axis(), R = box.radius;
     const auto plate_bit = static_cast<std::uint8_t>(1u << (2 * (Dim - 1)));
     std::uint8_t* const touching = st.wall_contact.data();
     std::uint64_t plate_hits = 0, wall_hits = 0;
@@ -333,20 +348,30 @@ void MdEngine<Dim>::compute_forces(const Law& law, double zp, double vp, const d
             for (int k = 0; k < Dim - 1; ++k) {
                 const double x = pos[i * Dim + k];
                 if (x < ri)
-                    flags |= wall_contact(law, i, 2 * k, k, 1.0, ri - x, 0.0, vel, spin, vscale,
-                                          update, elastic, max_ov);
-                else if (x > L - ri)
-                    flags |= wall_contact(law, i, 2 * k + 1, k, -1.0, x - (L - ri), 0.0, vel,
-                                          spin, vscale, update, elastic, max_ov);
+                    flags |= wall_contact(law, i, 2 * k, axis_normal<Dim>(k, 1.0), ri - x, 0.0,
+                                          vel, spin, vscale, update, elastic, max_ov);
+                else if (x > L[k] - ri)
+                    flags |= wall_contact(law, i, 2 * k + 1, axis_normal<Dim>(k, -1.0),
+                                          x - (L[k] - ri), 0.0, vel, spin, vscale, update,
+                                          elastic, max_ov);
+            }
+        }
+        if constexpr (Dim == 3) {
+            if (cylinder) {
+                const Vec<3> r{{pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2]}};
+                const CylinderWallContact cw = cylinder_wall_contact(r, ri, axis, R);
+                if (cw.overlap > 0.0)
+                    flags |= wall_contact(law, i, 0, cw.normal, cw.overlap, 0.0, vel, spin,
+                                          vscale, update, elastic, max_ov);
             }
         }
         const double z = pos[i * Dim + Dim - 1];
         if (plate && z - zp < ri)
-            flags |= wall_contact(law, i, 2 * (Dim - 1), Dim - 1, 1.0, ri - (z - zp), vp, vel, spin,
-                                  vscale, update, elastic, max_ov);
+            flags |= wall_contact(law, i, 2 * (Dim - 1), axis_normal<Dim>(Dim - 1, 1.0),
+                                  ri - (z - zp), vp, vel, spin, vscale, update, elastic, max_ov);
         if (lid && z > H - ri)
-            flags |= wall_contact(law, i, 2 * (Dim - 1) + 1, Dim - 1, -1.0, z - (H - ri), 0.0, vel,
-                                  spin, vscale, update, elastic, max_ov);
+            flags |= wall_contact(law, i, 2 * (Dim - 1) + 1, axis_normal<Dim>(Dim - 1, -1.0),
+                                  z - (H - ri), 0.0, vel, spin, vscale, update, elastic, max_ov);
         const auto started = static_cast<std::uint8_t>(flags & ~touching[i]);
         if (started) {
             plate_hits += (started & plate_bit) ? 1 : 0;
@@ -363,15 +388,15 @@ void MdEngine<Dim>::compute_forces(const Law& law, double zp, double vp, const d
 
 template <int Dim>
 template <class Law>
-std::uint8_t MdEngine<Dim>::wall_contact(const Law&, std::size_t i, int face, int axis,
-                                         double sign, double overlap, double face_vz,
+std::uint8_t MdEngine<Dim>::wall_contact(const Law&, std::size_t i, int face,
+                                         const Vec<Dim>& normal, double overlap, double face_vz,
                                          const double* vel, const double* spin, double vscale,
                                          bool update, double& elastic, double& max_overlap) {
     MdState<Dim>& st = state_;
     const auto& p = params_;
     constexpr bool torque = Law::has_torque;
     ContactPoint<Dim> cp;
-    cp.normal[axis] = sign;
+    cp.normal = normal;
     cp.overlap = overlap;
     cp.lever_i = p.radius[i];
     cp.lever_j = 0.0;

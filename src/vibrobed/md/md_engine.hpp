@@ -34,8 +34,9 @@ template <int Dim>
 double initial_speed_bound(const ParticleState<Dim>& init, double gravity);
 
 /// Wall faces of the MD engine, as bit positions in MdState::wall_contact: 2k and 2k + 1 are
-/// the walls at x_k = 0 and x_k = L_k (k < Dim - 1), 2 (Dim - 1) the plate, 2 (Dim - 1) + 1
-/// the lid.
+/// the walls at x_k = 0 and x_k = L_k (k < Dim - 1; L_k the box's width or depth),
+/// 2 (Dim - 1) the plate, 2 (Dim - 1) + 1 the lid. A cylinder's curved wall uses face 0 (it
+/// has no flat side faces).
 template <int Dim> inline constexpr int md_wall_faces = 2 * Dim;
 
 /// Everything fixed for a run.
@@ -132,10 +133,12 @@ template <int Dim> class MdEngine {
     template <class Law>
     void compute_forces(const Law& law, double zp, double vp, const double* pos,
                         const double* vel, const double* spin, double vscale, bool update);
-    /// Adds the force and torque of bead i's contact with a wall face (inward normal
-    /// sign * e_axis, the face moving with face_vz [m/s] along z) and returns its bit.
+    /// Adds the force and torque of bead i's contact with a wall face (unit normal from the
+    /// wall to the bead, at the contact point: sign * e_axis for a flat face, the tangent
+    /// plane's for the cylinder; the face moving with face_vz [m/s] along z) and returns the
+    /// face's bit.
     template <class Law>
-    std::uint8_t wall_contact(const Law& law, std::size_t i, int face, int axis, double sign,
+    std::uint8_t wall_contact(const Law& law, std::size_t i, int face, const Vec<Dim>& normal,
                               double overlap, double face_vz, const double* vel,
                               const double* spin, double vscale, bool update, double& elastic,
                               double& max_overlap);
