@@ -19,3 +19,7 @@ gtest_discover_tests(test_ed_engine PROPERTIES LABELS "unit")
 add_executable(test_ed_haff test_ed_haff.cpp)
 target_link_libraries(test_ed_haff PRIVATE vibrobed_ed GTest::gtest_main)
 gtest_discover_tests(test_ed_haff PROPERTIES LABELS "unit")
+
+add_executable(test_ed_cylinder_column test_ed_cylinder_column.cpp)
+target_link_libraries(test_ed_cylinder_column PRIVATE vibrobed_ed GTest::gtest_main)
+gtest_discover_tests(test_ed_cylinder_column PROPERTIES LABELS "unit")

@@ -43,7 +43,11 @@ TEST(CylinderWallTime, ExactCases) {
                 2 * kS / 0.1, 1e-12);
     // No horizontal motion (gravity is along the axis): never; exactly tangent at the wall: never.
     EXPECT_EQ(cylinder_wall_time(at(1e-3, 2e-3), Vec<3>{{0, 0, -3.0}}, kAxis, kS), ed::never);
-    EXPECT_EQ(cylinder_wall_time(at(0, kS), Vec<3>{{0.2, 0, 0}}, kAxis, kS), ed::never);
+    EXPECT_EQ(cylinder_wall_time(0.0, kS, 0.2, 0.0, kS), ed::never);
+    // Tangent, but beyond the wall by rounding: at the wall now (the engine then turns the
+    // bead inward), never "never", which would let it drift out.
+    EXPECT_EQ(cylinder_wall_time(0.0, kS * (1 + 1e-15), 0.2, 0.0, kS), 0.0);
+    EXPECT_EQ(cylinder_wall_time(0.0, kS * (1 + 1e-15), 0.2, -1e-9, kS), 0.0);
 }
 
 TEST(CylinderWallTime, AgreesWithBruteForceTimeStepping) {

@@ -30,8 +30,10 @@ namespace vibrobed::ed {
 /// or tangentially (b <= 0): the far end of the chord, (-b + sqrt(b^2 - a c)) / a, which
 /// for a bead on the wall (c = 0, just reflected) is the chord duration -2b/a. Both forms
 /// add terms of one sign (no cancellation). Never when v_h = 0, and never when b <= 0 and
-/// the line misses the circle's interior (b^2 - a c <= 0: only a bead exactly tangent at
-/// the wall, or outside, which the engine's overlap checks catch).
+/// the line misses the circle's interior (b^2 - a c <= 0) from on or inside the wall (a
+/// bead exactly tangent at it); 0 when it does so from outside (c > 0: a bead beyond the
+/// wall by round-off, moving along it, is at the wall now; the engine then gives it an
+/// inward radial velocity).
 [[nodiscard]] inline double cylinder_wall_time(double x, double y, double vx, double vy,
                                                double reach) {
     const double a = vx * vx + vy * vy;
@@ -43,7 +45,7 @@ namespace vibrobed::ed {
         if (c >= 0.0) return 0.0;
         return -c / (b + std::sqrt(disc));
     }
-    if (disc <= 0.0) return never;
+    if (disc <= 0.0) return c > 0.0 ? 0.0 : never;
     return (-b + std::sqrt(disc)) / a;
 }
 

@@ -2,6 +2,7 @@
 
 #include "vibrobed/core/assert.hpp"
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/ed/cylinder.hpp"
 #include "vibrobed/ed/kinematics.hpp"
 #include "vibrobed/ed/plate_root.hpp"
 
@@ -136,8 +137,11 @@ void EdEngine<Dim>::set_physics(const Scenario& s, const EdOptions& o,
     p.has_lid = s.box.has_lid();
     p.periodic_sides = s.box.periodic_sides() && Dim > 1;
     p.periodic_vertical = s.box.periodic_vertical();
-    p.width = s.box.width;
+    for (int k = 0; k < Dim - 1; ++k) p.extent[k] = s.box.extent(k);
     p.height = s.box.height;
+    p.cylinder = Dim == 3 && s.box.cylinder();
+    p.cylinder_radius = s.box.radius;
+    p.cylinder_axis = s.box.axis();
     p.inertia_factor = s.particles.inertia_factor;
     p.diameter = init.diameter;
     for (std::size_t i = 0; i < n; ++i) p.max_radius = std::max(p.max_radius, 0.5 * init.diameter[i]);
@@ -157,19 +161,39 @@ template <int Dim> void EdEngine<Dim>::build_grid(const ParticleState<Dim>& init
     const double a = 2.0 * p.max_radius * (1.0 + 1e-9);
     std::int64_t horizontal_cells = 1;
     for (int k = 0; k < Dim - 1; ++k) {
-        int nk = static_cast<int>(std::min(std::floor(p.width / a), 1e6));
+        const double L = p.extent[k];
+        int nk = static_cast<int>(std::min(std::floor(L / a), 1e6));
         if (p.periodic_sides && nk < 3)
-            throw InputError("box.width", fmt::format("{}", p.width),
-                             fmt::format("periodic sides need a width of at least three bead "
-                                         "diameters ({} m) in ED",
+            throw InputError(k == 0 ? "box.width" : "box.depth", fmt::format("{}", L),
+                             fmt::format("periodic sides need at least three bead diameters "
+                                         "({} m) in ED",
                                          3.0 * a));
         nk = std::max(nk, 1);
         grid.count[k] = nk;
         grid.origin[k] = 0.0;
-        grid.size[k] = p.width / nk;
+        grid.size[k] = L / nk;
         grid.periodic[k] = p.periodic_sides;
-        grid.period[k] = p.periodic_sides ? p.width : 0.0;
+        grid.period[k] = p.periodic_sides ? L : 0.0;
         horizontal_cells *= nk;
+    }
+    if constexpr (Dim == 3) {
+        if (p.cylinder) {
+            // The grid covers the bounding box [0, 2R]^2; cells outside the circle are never
+            // entered. A column can see the wall if its farthest corner from the axis is at
+            // least R - r_max from it (every bead's reach R - r_i is at least that).
+            const int nx = grid.count[0], ny = grid.count[1];
+            p.wall_column.assign(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), 0);
+            const double min_reach = (p.cylinder_radius - p.max_radius) * (1.0 - 1e-9);
+            for (int cy = 0; cy < ny; ++cy)
+                for (int cx = 0; cx < nx; ++cx) {
+                    const double fx = std::max(std::abs(cx * grid.size[0] - p.cylinder_axis),
+                                               std::abs((cx + 1) * grid.size[0] - p.cylinder_axis));
+                    const double fy = std::max(std::abs(cy * grid.size[1] - p.cylinder_axis),
+                                               std::abs((cy + 1) * grid.size[1] - p.cylinder_axis));
+                    p.wall_column[static_cast<std::size_t>(cy * nx + cx)] =
+                        std::hypot(fx, fy) >= min_reach ? 1 : 0;
+                }
+        }
     }
     constexpr int Z = Dim - 1;
     if (p.periodic_vertical) {
@@ -284,13 +308,23 @@ template <int Dim> void EdEngine<Dim>::load_beads(const ParticleState<Dim>& init
     for (std::size_t i = 0; i < n; ++i) {
         Bead& b = st.beads[i];
         b.pos = p.domain.wrap(b.pos);
-        if (!p.periodic_sides)
+        if (p.cylinder) {
+            double rho = 0.0;
+            if constexpr (Dim == 3)
+                rho = std::hypot(b.pos[0] - p.cylinder_axis, b.pos[1] - p.cylinder_axis);
+            if (rho > p.cylinder_radius - b.radius + tol)
+                throw InputError(fmt::format(
+                    "bead {}: at {} m from the cylinder's axis, beyond the wall (radius {} m, "
+                    "cylinder radius {} m)",
+                    i, rho, b.radius, p.cylinder_radius));
+        } else if (!p.periodic_sides) {
             for (int k = 0; k < Dim - 1; ++k)
-                if (b.pos[k] < b.radius - tol || b.pos[k] > p.width - b.radius + tol)
+                if (b.pos[k] < b.radius - tol || b.pos[k] > p.extent[k] - b.radius + tol)
                     throw InputError(fmt::format(
                         "bead {}: x[{}] = {} m is not between the side walls (radius {} m, "
-                        "width {} m)",
-                        i, k, b.pos[k], b.radius, p.width));
+                        "extent {} m)",
+                        i, k, b.pos[k], b.radius, p.extent[k]));
+        }
         if (p.has_plate && b.pos.z() - b.radius < -tol) // z0(0) = 0
             throw InputError(fmt::format("bead {}: z = {} m is below the plate (radius {} m)", i,
                                          b.pos.z(), b.radius));
@@ -531,13 +565,22 @@ void EdEngine<Dim>::boundary_candidates(std::int32_t i, double t, const Vec<Dim>
     const Bead& b = state_.beads[i];
     const auto& c = state_.cell_coords[i];
     constexpr int Z = Dim - 1;
-    if (!p.periodic_sides) {
+    if constexpr (Dim == 3) {
+        if (p.cylinder) {
+            if (p.wall_column[static_cast<std::size_t>(c[0] + p.grid.count[0] * c[1])]) {
+                const double tw = ed::cylinder_wall_time(ri, vi, p.cylinder_axis,
+                                                         p.cylinder_radius - b.radius);
+                offer(best, t + tw, EventKind::Wall, i, kCylinderFace);
+            }
+        }
+    }
+    if (!p.periodic_sides && !p.cylinder) {
         for (int k = 0; k < Dim - 1; ++k) {
             const bool low = c[k] == 0;
             const bool high = c[k] == p.grid.count[k] - 1;
             if (!low && !high) continue;
             const double lo = low ? b.radius : -never;
-            const double hi = high ? p.width - b.radius : never;
+            const double hi = high ? p.extent[k] - b.radius : never;
             const double tw = ed::linear_exit_time(ri[k], vi[k], lo, hi);
             offer(best, t + tw, EventKind::Wall, i, 2 * k + (vi[k] > 0.0 ? 1 : 0));
         }
@@ -666,20 +709,50 @@ bool EdEngine<Dim>::collide_with_wall(std::int32_t i, const CollisionRule& rule,
                    CollisionBody<Dim>{&vw, nullptr, 0.0, 0.0, 0.0, 0.0}, min_separation_speed);
 }
 
+template <int Dim> void EdEngine<Dim>::collide_cylinder(std::int32_t i) {
+    EdState<Dim>& st = state_;
+    const auto& p = params_;
+    Bead& b = st.beads[i];
+    if constexpr (Dim == 3) {
+        const double x = b.pos[0] - p.cylinder_axis, y = b.pos[1] - p.cylinder_axis;
+        const double rho = std::hypot(x, y);
+        st.max_overlap = std::max(st.max_overlap, rho - (p.cylinder_radius - b.radius));
+        if (!(rho > 0.0)) return;
+        // The inward normal at the contact point (from the wall to the bead); the wall is a
+        // partner of infinite mass at rest (contact/collision_rule.hpp).
+        const Vec<3> n{{-x / rho, -y / rho, 0.0}};
+        collide_with_wall(i, p.rules.wall, n, Vec<Dim>{}, 0.0);
+        // At least kCylinderMinInwardSpeed |v_h| towards the axis (see the declaration).
+        const double vh = std::hypot(b.vel[0], b.vel[1]);
+        const double inward = b.vel[0] * n[0] + b.vel[1] * n[1];
+        const double u_min = kCylinderMinInwardSpeed * vh;
+        if (inward < u_min) {
+            b.vel[0] += (u_min - inward) * n[0];
+            b.vel[1] += (u_min - inward) * n[1];
+        }
+    } else {
+        (void)i;
+    }
+}
+
 template <int Dim> void EdEngine<Dim>::collide_wall(std::int32_t i, int face, double t) {
     advance_bead(i, t);
     EdState<Dim>& st = state_;
     const auto& p = params_;
     Bead& b = st.beads[i];
-    const int k = face / 2;
-    const bool upper = face % 2 == 1;
-    double overlap = 0.0;
-    if (k == Dim - 1) overlap = b.pos.z() + b.radius - p.height;
-    else overlap = upper ? b.pos[k] + b.radius - p.width : b.radius - b.pos[k];
-    st.max_overlap = std::max(st.max_overlap, overlap);
-    Vec<Dim> n{};
-    n[k] = upper ? -1.0 : 1.0;
-    collide_with_wall(i, p.rules.wall, n, Vec<Dim>{}, 0.0);
+    if (face == kCylinderFace) {
+        collide_cylinder(i);
+    } else {
+        const int k = face / 2;
+        const bool upper = face % 2 == 1;
+        double overlap = 0.0;
+        if (k == Dim - 1) overlap = b.pos.z() + b.radius - p.height;
+        else overlap = upper ? b.pos[k] + b.radius - p.extent[k] : b.radius - b.pos[k];
+        st.max_overlap = std::max(st.max_overlap, overlap);
+        Vec<Dim> n{};
+        n[k] = upper ? -1.0 : 1.0;
+        collide_with_wall(i, p.rules.wall, n, Vec<Dim>{}, 0.0);
+    }
     ++b.counter;
     st.t_last[i] = t;
     st.last_partner[i] = -1;

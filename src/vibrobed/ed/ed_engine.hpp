@@ -75,7 +75,17 @@ template <int Dim> struct EdParams {
     double t_c = 0.0;       ///< TC-model time [s]
     double tc_min_dt = 0.0; ///< lower end of the TC window [s]
     double v_rest = 0.0;    ///< resting speed [m/s]
-    double width = 0.0, height = 0.0;
+    /// Horizontal extent L_k [m] of axis k < Dim - 1 (the box's width and depth; 2R, the
+    /// bounding box, for a cylinder); H [m], the lid height or vertical period.
+    std::array<double, (Dim > 1 ? Dim - 1 : 1)> extent{};
+    double height = 0.0;
+    /// A vertical cylinder (3D): its curved wall of radius R [m] around the axis
+    /// x = y = cylinder_axis [m] replaces the flat side walls.
+    bool cylinder = false;
+    double cylinder_radius = 0.0, cylinder_axis = 0.0;
+    /// Per horizontal cell column (flat index c_x + n_x c_y): the cylinder wall can be
+    /// reached from it (some point of the column is at least R - r_max from the axis).
+    std::vector<std::uint8_t> wall_column;
     double period = 1.0;    ///< plate period 1/f, or 1 s for a resting plate [s]
     bool use_tc = false, has_plate = true, has_lid = false, moving_plate = false;
     bool periodic_sides = false, periodic_vertical = false;
@@ -187,7 +197,21 @@ template <int Dim> class EdEngine {
                              double horizon, ed::Event& best) const;
     void schedule(std::int32_t i);
     void collide_pair(std::int32_t i, std::int32_t j, double t);
+    /// Face index of the cylinder's curved wall in Wall events (the flat faces are
+    /// 0 .. 2 Dim - 1, as in cross()).
+    static constexpr int kCylinderFace = 2 * Dim;
     void collide_wall(std::int32_t i, int face, double t);
+    /// The cylinder's curved wall (kCylinderFace): reflection with the inward normal at the
+    /// contact point, then at least kCylinderMinInwardSpeed |v_h| radially inward.
+    void collide_cylinder(std::int32_t i);
+    /// Smallest radial speed towards the axis [relative to |v_h|] after a cylinder
+    /// collision: a bead reflected at grazing incidence (or sent along the wall by a pair
+    /// collision) would otherwise leave with a radial velocity lost in rounding, outward or
+    /// zero, and its next wall time would be 0 again or miss the circle. 1e-6 |v_h| keeps the
+    /// chord's quadratic well conditioned (positions on the wall carry a relative error of
+    /// about 1e-16, i.e. sin psi of 1e-8); it changes the energy by at most 1e-12 of the
+    /// bead's horizontal kinetic energy, and only at grazing incidence.
+    static constexpr double kCylinderMinInwardSpeed = 1e-6;
     void collide_plate(std::int32_t i, double t);
     /// Applies rule between bead i and an infinite-mass partner moving with wall_velocity
     /// along the unit normal n (from the wall to the bead).
