@@ -183,9 +183,12 @@ TEST_F(Cli, BadInputExitsWithStatus2AndNamesTheKey) {
 TEST_F(Cli, EveryExampleScenarioRunsBriefly) {
     const fs::path examples = fs::path(VIBROBED_SOURCE_DIR) / "examples";
     int n = 0;
-    for (const auto& entry : fs::directory_iterator(examples)) {
+    // Every dimension: examples/ holds the 2D paper beds and the 1D column, examples/3d the
+    // 3D box and cylinder beds.
+    for (const auto& entry : fs::recursive_directory_iterator(examples)) {
         if (entry.path().extension() != ".toml") continue;
-        const auto out = dir_ / entry.path().stem();
+        const auto out = dir_ / (entry.path().parent_path().filename().string() + "-" +
+                                 entry.path().stem().string());
         const auto r = run("run " + entry.path().string() +
                            " --set run.transient_cycles=1 --set run.measure_cycles=2 --quiet --out " +
                            out.string());
@@ -193,5 +196,5 @@ TEST_F(Cli, EveryExampleScenarioRunsBriefly) {
         EXPECT_TRUE(fs::exists(out / "summary.json")) << entry.path();
         ++n;
     }
-    EXPECT_GE(n, 5);
+    EXPECT_GE(n, 8);
 }

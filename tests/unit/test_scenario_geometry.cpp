@@ -268,8 +268,8 @@ TEST(ScenarioGeometry, TrajectoryCellIsTheContainer) {
 }
 
 TEST(ScenarioGeometry, ThreeDimensionalExamplesParseAndPack) {
-    // examples/3d: the layers and X stated in their headers, and a lattice that fits. (They
-    // are not run: the engines do not run 3D yet.)
+    // examples/3d: the layers and X stated in their headers, and a lattice that fits (the
+    // test of every example runs them, tests/regression/test_cli.cpp).
     struct Example {
         const char* file;
         double layers; // N / n_b
