@@ -5,6 +5,7 @@ include(GoogleTest)
 # under the label (unit | property | validation | regression | cli). Listed explicitly.
 function(vibrobed_test name label)
   add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE vibrobed GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     VIBROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIBROBED_CLI="$<TARGET_FILE:vibrobed_cli>")
@@ -20,11 +21,14 @@ vibrobed_test(test_resting_height unit unit/test_resting_height.cpp)
 vibrobed_test(test_cylinder_wall unit unit/test_cylinder_wall.cpp)
 vibrobed_test(test_periodic_domain unit unit/test_periodic_domain.cpp)
 vibrobed_test(test_contact_laws unit unit/test_contact_laws.cpp)
+vibrobed_test(test_contact_input unit unit/test_contact_input.cpp)
 vibrobed_test(test_summary unit unit/test_summary.cpp)
+vibrobed_test(test_scenario_document unit unit/test_scenario_document.cpp)
 vibrobed_test(test_md_collision unit unit/test_md_collision.cpp)
 vibrobed_test(test_md_cylinder unit unit/test_md_cylinder.cpp)
 vibrobed_test(test_cell_list property property/test_cell_list.cpp)
 vibrobed_test(test_md_conservation property property/test_md_conservation.cpp)
+vibrobed_test(test_both_engines property property/test_both_engines.cpp)
 vibrobed_test(test_engines_conservation property property/test_engines_conservation.cpp)
 vibrobed_test(test_cli cli regression/test_cli.cpp)
 add_dependencies(test_cli vibrobed_cli)
@@ -37,6 +41,8 @@ endif()
 
 vibrobed_test(test_paper_bed validation validation/test_paper_bed.cpp)
 vibrobed_test(test_md_ed_agreement validation validation/test_md_ed_agreement.cpp)
+vibrobed_test(test_contact_benchmarks validation validation/test_contact_benchmarks.cpp)
+vibrobed_test(test_md_ed_friction validation validation/test_md_ed_friction.cpp)
 vibrobed_test(test_column_eq4 validation validation/test_column_eq4.cpp)
 target_link_libraries(test_column_eq4 PRIVATE vibrobed_analysis fmt::fmt)
 
@@ -49,3 +55,9 @@ add_dependencies(test_paper_cli vibrobed_cli)
 add_test(NAME SlurmArray.MatchesLocalPool
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_array_test.sh $<TARGET_FILE:vibrobed_cli>)
 set_tests_properties(SlurmArray.MatchesLocalPool PROPERTIES LABELS cluster SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# find_package(vibrobed) against the install tree (tests/package/test_install.sh).
+add_test(NAME Package.ConsumerBuildsAgainstInstallTree
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_install.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(Package.ConsumerBuildsAgainstInstallTree PROPERTIES LABELS package TIMEOUT 600)

@@ -13,6 +13,7 @@ endfunction()
 vibrobed_analysis_test(test_fit unit test_fit.cpp)
 vibrobed_analysis_test(test_sweep_spec unit test_sweep_spec.cpp)
 vibrobed_analysis_test(test_sweep_cli cli test_sweep_cli.cpp)
+vibrobed_analysis_test(test_sweep_values unit test_sweep_values.cpp)
 vibrobed_analysis_test(test_run_id_neutral_keys unit test_run_id_neutral_keys.cpp)
 # kill -9 at moments from fixed seeds, then rerun; reads the store with SQLite directly.
 find_package(SQLite3 REQUIRED)

@@ -32,11 +32,11 @@ Scenario billiard(double eps_w, double t_c) {
     s.box.top = TopBoundary::periodic;
     s.box.height = 10 * kD0;
     s.gravity = 0.0;
-    s.contact = {1.0, eps_w, t_c};
+    s.contact = ContactSpec::linear(1.0, eps_w, t_c);
     return s;
 }
 
-ParticleState<3> one_bead(const Vec<3> &r, const Vec<3> &v) {
+ParticleState<3> one_bead(const Vec<3>& r, const Vec<3>& v) {
     ParticleState<3> st;
     st.position = {r};
     st.velocity = {v};
@@ -50,6 +50,7 @@ ParticleState<3> one_bead(const Vec<3> &r, const Vec<3> &v) {
 /// reflected there with restitution e: v -= (1 + e)(v.n) n, n the outward normal.
 struct BruteForce {
     double x, y, vx, vy;
+    BruteForce(double x0, double y0, double vx0, double vy0) : x(x0), y(y0), vx(vx0), vy(vy0) {}
     std::size_t hits = 0;
     std::vector<double> hit_times;
     void run(double t_end, double dt, double S, double e, std::size_t max_hits = SIZE_MAX) {
@@ -101,8 +102,7 @@ TEST(EdCylinder, WallEventsAgreeWithBruteForceTimeStepping) {
             // halfway between the 8th and the 9th hit.
             BruteForce probe{x, y, vx, vy};
             probe.run(t_end, dt, S, e, 9);
-            if (probe.hits == 9)
-                t_end = 0.5 * (probe.hit_times[7] + probe.hit_times[8]);
+            if (probe.hits == 9) t_end = 0.5 * (probe.hit_times[7] + probe.hit_times[8]);
         }
         EdOptions o;
         o.tc_model = false;
@@ -163,7 +163,7 @@ Scenario column(std::size_t n, double eps, double alpha, double t_c) {
     s.particles.diameter = kD0;
     const double f = 50.0, w = 2 * std::numbers::pi * f;
     s.drive = {alpha * 9.81 / (w * w), f};
-    s.contact = {eps, eps, t_c};
+    s.contact = ContactSpec::linear(eps, eps, t_c);
     return s;
 }
 

@@ -1,101 +1,103 @@
 #pragma once
-// Shared set-up for tests that run the same physics through both engines: one engine
-// description per engine (how to build it, its tolerances), small scenarios in every
-// dimension and container, and energies of a snapshot. A typed test over
-// ::testing::Types<support::Md, support::Ed> then asserts the same law for both, each with
-// its own tolerance.
+// Both engines behind one test interface, for the tests whose physics is the same for MD and
+// ED (bounces, conservation laws): EngineTraits<E> builds an engine from a scenario and an
+// initial state, and states the engine's tolerances (ED is exact to rounding, MD to the
+// discretisation of its time step).
 #include "vibrobed/ed/ed_engine.hpp"
 #include "vibrobed/md/md_engine.hpp"
 #include "vibrobed/observe/sampler.hpp"
-#include "vibrobed/scenario/initial_state.hpp"
 
 #include <cmath>
 #include <cstddef>
-#include <numbers>
 #include <string>
 
-namespace vibrobed::support {
+namespace vibrobed::test {
 
-constexpr double kD0 = 1e-3; ///< bead diameter d0 [m] (the paper's)
-constexpr double kG = 9.81;  ///< gravity g [m/s^2]
+template <class E> struct EngineTraits;
 
-/// Kinetic + gravitational + contact-spring energy [J] of a snapshot (the springs are 0 in
-/// ED).
-template <int Dim> double total_energy(const Snapshot<Dim> &s, double g) {
-    return kinetic_energy(s) + potential_energy(s, g) + s.elastic_energy;
+template <int Dim> struct EngineTraits<MdEngine<Dim>> {
+    static constexpr int dim = Dim;
+    static constexpr const char* name = "md";
+    /// dt = t_c / steps_per_contact; t_c from the scenario.
+    static MdEngine<Dim> make(const Scenario& s, const ParticleState<Dim>& init,
+                              double steps_per_contact = 50.0) {
+        MdOptions o;
+        o.timestep = md_min_contact_time(s, 0.0) / steps_per_contact;
+        return MdEngine<Dim>(s, o, init);
+    }
+    /// Relative tolerance of a bounce-height ratio (the contact shifts each apex by O(x_max)).
+    static constexpr double bounce_tolerance = 0.005;
+    /// Relative energy drift allowed over the elastic-bed run (O(dt^2) per contact at
+    /// dt = t_c/200).
+    static constexpr double energy_tolerance = 1e-4;
+    static constexpr double energy_steps_per_contact = 200.0;
+    /// Momentum drift relative to sum m|v| (rounding of the pair forces).
+    static constexpr double momentum_tolerance = 1e-12;
+};
+
+template <int Dim> struct EngineTraits<EdEngine<Dim>> {
+    static constexpr int dim = Dim;
+    static constexpr const char* name = "ed";
+    static EdEngine<Dim> make(const Scenario& s, const ParticleState<Dim>& init, double = 0.0) {
+        EdOptions o;
+        o.tc_model = s.contact.contact_time > 0.0;
+        return EdEngine<Dim>(s, o, init);
+    }
+    static constexpr double bounce_tolerance = 1e-9;
+    static constexpr double energy_tolerance = 1e-10;
+    static constexpr double energy_steps_per_contact = 0.0;
+    static constexpr double momentum_tolerance = 1e-13;
+};
+
+/// One bead of diameter d at r with velocity v (mass from the scenario's density).
+template <int Dim>
+ParticleState<Dim> one_bead(const Scenario& s, const Vec<Dim>& r, const Vec<Dim>& v) {
+    ParticleState<Dim> st;
+    st.position = {r};
+    st.velocity = {v};
+    st.diameter = {s.particles.diameter};
+    st.mass = {s.mass_of(s.particles.diameter)};
+    return st;
 }
 
-/// Elastic beads (eps = eps_w = 1) with contact time t_c [s] on a resting plate under
-/// gravity, placed at random with random velocities of RMS speed `speed` [m/s].
-inline Scenario elastic_bed(int dim, std::size_t n, double t_c, double speed) {
+/// A gravity-free box periodic in every direction, of side `side` [m], holding n beads placed
+/// at random with random velocities of RMS speed 1 m/s.
+inline Scenario periodic_gas(int dim, std::size_t n, double side, double eps, double contact_time) {
     Scenario s;
     s.dim = dim;
     s.particles.count = n;
-    s.particles.diameter = kD0;
+    s.particles.diameter = 1e-3;
     s.particles.initial = InitialPlacement::random;
-    s.particles.random_height_factor = 3.0;
     s.particles.initial_velocity = InitialVelocity::random;
-    s.particles.initial_speed = speed;
-    s.contact = {1.0, 1.0, t_c};
-    s.gravity = kG;
+    s.particles.initial_speed = 1.0;
+    s.box.width = side;
+    s.box.depth = side;
+    s.box.height = side;
+    s.box.sides = SideBoundary::periodic;
+    s.box.bottom = BottomBoundary::periodic;
+    s.box.top = TopBoundary::periodic;
+    s.gravity = 0.0;
+    s.contact = ContactSpec::linear(eps, eps, contact_time);
     return s;
 }
 
-/// A 3D box W x D [in d0] with walls, or a vertical cylinder of radius R = width/2 [in d0].
-inline Box box_3d(double width_d0, double depth_d0) {
-    Box b;
-    b.width = width_d0 * kD0;
-    b.depth = depth_d0 * kD0;
-    return b;
-}
-inline Box cylinder_3d(double radius_d0) {
-    Box b;
-    b.shape = BoxShape::cylinder;
-    b.radius = radius_d0 * kD0;
-    return b;
+/// Total momentum and the scale sum m |v| of a snapshot.
+template <int Dim> std::pair<Vec<Dim>, double> momentum(const Snapshot<Dim>& sn) {
+    Vec<Dim> p{};
+    double scale = 0.0;
+    for (std::size_t i = 0; i < sn.size(); ++i) {
+        p += sn.mass[i] * sn.velocity[i];
+        scale += sn.mass[i] * norm(sn.velocity[i]);
+    }
+    return {p, scale};
 }
 
-/// The MD engine: Gear-5 at t_c/200 (energy is conserved to O(dt^2) per contact, the linear
-/// spring's kink; docs in tests/property/test_md_conservation.cpp).
-struct Md {
-    static constexpr const char *name = "md";
-    template <int Dim> using Engine = MdEngine<Dim>;
-    /// Relative energy tolerance over the runs of these tests.
-    static constexpr double energy_tolerance = 1e-4;
-    template <int Dim>
-    static MdEngine<Dim> make(const Scenario &s, const ParticleState<Dim> &init) {
-        MdOptions o;
-        o.timestep = s.contact.contact_time / 200.0;
-        return MdEngine<Dim>(s, o, init);
-    }
-    static PackingOptions packing() { return {}; }
-};
-
-/// The ED engine without the TC model (elastic collisions need none).
-struct Ed {
-    static constexpr const char *name = "ed";
-    template <int Dim> using Engine = EdEngine<Dim>;
-    /// Every event conserves energy exactly; only rounding accumulates.
-    static constexpr double energy_tolerance = 1e-10;
-    template <int Dim>
-    static EdEngine<Dim> make(const Scenario &s, const ParticleState<Dim> &init) {
-        EdOptions o;
-        o.tc_model = false;
-        return EdEngine<Dim>(s, o, init);
-    }
-    static PackingOptions packing() { return {.play = ed_lattice_play}; }
-};
-
-/// Largest relative deviation of the total energy from its initial value, sampled every
-/// `interval` [s] up to time `t_end` [s].
-template <class E> double worst_energy_drift(E &engine, double g, double t_end, double interval) {
-    const double e0 = total_energy(engine.snapshot(), g);
-    double worst = 0.0;
-    for (double t = interval; t <= t_end * (1.0 + 1e-12); t += interval) {
-        engine.advance_to(t);
-        worst = std::max(worst, std::abs(total_energy(engine.snapshot(), g) - e0) / std::abs(e0));
-    }
-    return worst;
+/// Kinetic (translational and rotational), gravitational and contact energy [J].
+template <int Dim> double total_energy(const Snapshot<Dim>& s, double g) {
+    double e = kinetic_energy(s) + potential_energy(s, g) + s.elastic_energy;
+    if (s.spin.size() == s.size() && s.inertia.size() == s.size())
+        for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * s.inertia[i] * spin_norm2<Dim>(s.spin[i]);
+    return e;
 }
 
-} // namespace vibrobed::support
+} // namespace vibrobed::test

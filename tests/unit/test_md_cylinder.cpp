@@ -23,7 +23,7 @@ Scenario cylinder(double eps_w, double t_c) {
     s.box.shape = BoxShape::cylinder;
     s.box.radius = kR;
     s.gravity = 0.0;
-    s.contact = {0.9, eps_w, t_c};
+    s.contact = ContactSpec::linear(0.9, eps_w, t_c);
     return s;
 }
 
@@ -124,7 +124,7 @@ TEST(MdBox3D, WallsSitAtTheWidthAlongXAndTheDepthAlongY) {
     s.box.width = 6 * kD0;
     s.box.depth = 3 * kD0;
     s.gravity = 0.0;
-    s.contact = {0.9, 0.96, 5e-5};
+    s.contact = ContactSpec::linear(0.9, 0.96, 5e-5);
     ParticleState<3> st = one_bead(Vec<3>{{6e-3 - 0.5e-3 + 1e-6, 1.5e-3, 3e-3}}, Vec<3>{});
     st.position.push_back(Vec<3>{{2e-3, 3e-3 - 0.5e-3 + 1e-6, 3e-3}});
     st.velocity.push_back(Vec<3>{});
