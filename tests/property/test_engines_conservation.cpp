@@ -45,7 +45,7 @@ Scenario elastic_bed(int dim, std::size_t n) {
 
 /// Runs the bed for 2000 samples 2.5 t_c apart (a whole number of MD steps of t_c/200) and
 /// checks the worst relative energy drift; returns the engine's final stats and snapshot.
-template <class F, int Dim> std::pair<EngineStats, Snapshot<Dim>> check_energy(const Scenario &s) {
+template <class F, int Dim> std::pair<EngineStats, Snapshot<Dim>> check_energy(const Scenario& s) {
     using T = EngineTraits<typename F::template Engine<Dim>>;
     auto e = T::make(s, build_initial_state<Dim>(s), T::energy_steps_per_contact);
     const double e0 = test::total_energy(e.snapshot(), s.gravity);

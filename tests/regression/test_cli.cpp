@@ -1,5 +1,7 @@
 // The command line: exit statuses, one-line errors naming the key, no overwriting, and
 // bit-for-bit reproducible summaries.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -197,4 +199,85 @@ TEST_F(Cli, EveryExampleScenarioRunsBriefly) {
         ++n;
     }
     EXPECT_GE(n, 8);
+}
+
+TEST_F(Cli, ThreeDimensionalBedsAndTheColumnRunWithTrajectoriesAndRefuseBadGeometry) {
+    const std::string bed3 = R"(dimension = 3
+[particles]
+count = 60
+diameter = 1e-3
+[box]
+width = 5e-3
+depth = 4e-3
+[drive]
+frequency = 50.0
+acceleration = 8.0
+[contact]
+restitution = 0.9
+contact_time = 5e-5
+[run]
+transient_cycles = 2
+measure_cycles = 4
+samples_per_cycle = 2
+[output]
+snapshot_interval = 2
+)";
+    const auto box = write("box3.toml", bed3);
+    // check prints the 3D resting height; run writes a 3D trajectory whose cell is W x D.
+    const auto c = run("check " + box.string() + " --json");
+    ASSERT_EQ(c.status, 0) << c.err;
+    const auto d = nlohmann::json::parse(c.out)["derived"];
+    // n_b = (W - d0/2)(D - lambda d0)/(sqrt(3) d0^2/2), lambda = 1 - sqrt(3)/4, with the rows
+    // along whichever side gives the larger measure (here along the depth: 3.5 x 4.433 d0^2).
+    const double lambda = 1.0 - std::sqrt(3.0) / 4.0;
+    const double n_b = std::max(4.5 * (4.0 - lambda), 3.5 * (5.0 - lambda)) / (std::sqrt(3.0) / 2);
+    EXPECT_NEAR(d["n_b"].get<double>(), n_b, 1e-9 * n_b);
+    for (const char* engine : {"md", "ed"}) {
+        const auto out = dir_ / (std::string("box3-") + engine);
+        const auto r =
+            run("run " + box.string() + " --engine " + engine + " --quiet --out " + out.string());
+        ASSERT_EQ(r.status, 0) << r.err;
+        const std::string xyz = slurp(out / "snapshots.xyz");
+        EXPECT_NE(xyz.find("Lattice=\"0.005 0 0 0 0.004 0"), std::string::npos) << engine;
+        EXPECT_EQ(nlohmann::json::parse(slurp(out / "summary.json"))["scenario"]["dimension"], 3);
+    }
+    const auto cyl = write(
+        "cyl.toml", std::string(bed3).replace(bed3.find("width = 5e-3\ndepth = 4e-3"),
+                                              std::string("width = 5e-3\ndepth = 4e-3").size(),
+                                              "shape = \"cylinder\"\nradius = 3e-3"));
+    EXPECT_EQ(run("run " + cyl.string() + " --quiet --set output.trajectory=\"h5md\" --out " +
+                  (dir_ / "cyl").string())
+                  .status,
+              0);
+    EXPECT_TRUE(fs::exists(dir_ / "cyl" / "trajectory.h5"));
+    // The column: no [box]; a 1D trajectory.
+    const auto col =
+        write("col.toml",
+              "dimension = 1\n[particles]\ncount = 5\n[drive]\nfrequency = 50.0\n"
+              "acceleration = 4.0\n[contact]\nrestitution = 0.95\ncontact_time = 5e-5\n"
+              "[run]\ntransient_cycles = 2\nmeasure_cycles = 4\n[output]\nsnapshot_interval = 2\n");
+    for (const char* engine : {"md", "ed"})
+        EXPECT_EQ(run("run " + col.string() + " --engine " + engine + " --quiet --out " +
+                      (dir_ / (std::string("col-") + engine)).string())
+                      .status,
+                  0)
+            << engine;
+    // Bad geometry: exit 2 naming the key, before anything is written.
+    struct Bad {
+        std::string set, key;
+    };
+    for (const Bad& b :
+         {Bad{"--set dimension=2", "box.depth"}, Bad{"--set box.width=0.5e-3", "box.width"},
+          Bad{"--set box.top=\"wall\" --set box.height=2e-3", "particles.count"},
+          Bad{"--set particles.initial=\"start.csv\"", "particles.initial"}}) {
+        const auto r =
+            run("run " + box.string() + " " + b.set + " --out " + (dir_ / "bad").string());
+        EXPECT_EQ(r.status, 2) << b.set << ": " << r.err;
+        EXPECT_NE(r.err.find(b.key), std::string::npos) << b.set << ": " << r.err;
+        EXPECT_FALSE(fs::exists(dir_ / "bad")) << b.set;
+    }
+    const auto narrow =
+        run("run " + cyl.string() + " --set box.radius=0.4e-3 --out " + (dir_ / "bad").string());
+    EXPECT_EQ(narrow.status, 2) << narrow.err;
+    EXPECT_NE(narrow.err.find("box.radius"), std::string::npos) << narrow.err;
 }

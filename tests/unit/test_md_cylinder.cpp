@@ -27,7 +27,7 @@ Scenario cylinder(double eps_w, double t_c) {
     return s;
 }
 
-ParticleState<3> one_bead(const Vec<3> &r, const Vec<3> &v) {
+ParticleState<3> one_bead(const Vec<3>& r, const Vec<3>& v) {
     ParticleState<3> st;
     st.position = {r};
     st.velocity = {v};
@@ -51,7 +51,7 @@ TEST(MdCylinder, ForcePointsToTheAxisWithTheWallSpringAndStoresItsEnergy) {
         MdEngine<3> e(s, steps_of(1e-7), one_bead(r, Vec<3>{}));
         const double k_w = e.params().wall[0].stiffness;
         const double m = e.params().mass[0];
-        const auto &a = e.state().acc; // initial accelerations: F/m at t = 0
+        const auto& a = e.state().acc; // initial accelerations: F/m at t = 0
         const double mag = k_w * delta / m;
         EXPECT_NEAR(a[0], -mag * std::cos(phi), 1e-9 * mag) << phi;
         EXPECT_NEAR(a[1], -mag * std::sin(phi), 1e-9 * mag) << phi;
@@ -96,7 +96,7 @@ TEST(MdCylinder, ElasticBeadConservesEnergyAndAngularMomentum) {
                   one_bead(Vec<3>{{kR + 1e-3, kR, 3 * kD0}}, Vec<3>{{0.3, 0.4, 0.0}}));
     auto energy_and_lz = [&] {
         const auto sn = e.snapshot();
-        const auto &v = sn.velocity[0];
+        const auto& v = sn.velocity[0];
         const double x = sn.position[0][0] - kR, y = sn.position[0][1] - kR;
         return std::pair{0.5 * sn.mass[0] * norm2(v) + sn.elastic_energy,
                          sn.mass[0] * (x * v[1] - y * v[0])};
@@ -131,7 +131,7 @@ TEST(MdBox3D, WallsSitAtTheWidthAlongXAndTheDepthAlongY) {
     st.diameter.push_back(kD0);
     st.mass.push_back(st.mass[0]);
     MdEngine<3> e(s, steps_of(1e-7), st);
-    const auto &a = e.state().acc;
+    const auto& a = e.state().acc;
     EXPECT_LT(a[0], 0.0); // bead 0 pushed back from x = W
     EXPECT_EQ(a[1], 0.0);
     EXPECT_EQ(a[3], 0.0);

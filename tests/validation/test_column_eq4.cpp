@@ -29,8 +29,8 @@ Observables run_column(const std::string& engine, double plate_speed) {
     std::vector<std::string> sets = {"engine=\"" + engine + "\"",
                                      fmt::format("drive.amplitude={}", amplitude)};
     if (engine == "ed") sets.push_back("run.measure_cycles=20000");
-    const auto c = load_scenario_file(
-        std::string(VIBROBED_SOURCE_DIR) + "/examples/column_eq4.toml", sets);
+    const auto c =
+        load_scenario_file(std::string(VIBROBED_SOURCE_DIR) + "/examples/column_eq4.toml", sets);
     return run_scenario(c).observables;
 }
 
@@ -46,8 +46,8 @@ TEST_P(ColumnEq4, RiseFollowsEq4AndScalesWithTheSquareOfThePlateSpeed) {
         const double eq4 = column_rise(o.A0_omega, o.X, 9.81);
         std::printf("%s A0 omega = %.3f m/s (alpha %.2f): h_cm - h_cm0 = %.4e +- %.1e m, "
                     "Eq. 4 %.4e m, ratio %.3f, max overlap %.3g d0\n",
-                    engine.c_str(), o.A0_omega, o.alpha, o.delta_h, o.delta_h_error.value(),
-                    eq4, o.delta_h / eq4, o.max_overlap_over_d);
+                    engine.c_str(), o.A0_omega, o.alpha, o.delta_h, o.delta_h_error.value(), eq4,
+                    o.delta_h / eq4, o.max_overlap_over_d);
         EXPECT_NEAR(o.X, 0.05, 1e-12);
         EXPECT_DOUBLE_EQ(o.h_cm0, 5e-3); // N d0 / 2
         if (v == 0.05 || v == 0.2) EXPECT_NEAR(o.delta_h / eq4, 1.0, 0.3) << v;

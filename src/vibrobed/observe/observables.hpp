@@ -27,7 +27,8 @@ struct Observables {
     double h_cm_mean = 0.0;
     /// Block-averaged standard error of h_cm_mean over per-cycle means [m].
     std::optional<double> h_cm_mean_error;
-    /// h_cm0 [m]: resting height of the triangular packing (Eq. 14).
+    /// h_cm0 [m]: resting height of the densest layered packing on the container's floor
+    /// (Eq. 14 in 2D, N d0/2 for the column; observe/resting_height.hpp).
     double h_cm0 = 0.0;
     /// Delta h = h_cm - h_cm0 [m] at phase zero.
     double delta_h = 0.0;
@@ -35,7 +36,8 @@ struct Observables {
     std::optional<double> delta_h_error;
     /// <h_cm> - h_cm0 [m].
     double delta_h_mean = 0.0;
-    /// n_b: beads per layer (dimensionless; L/d0 - 1/2 between walls, L/d0 periodic).
+    /// n_b: beads per layer (dimensionless; 2D: L/d0 - 1/2 between walls, L/d0 periodic;
+    /// 1 for the column; 3D: the floor's areal measure, observe/resting_height.hpp).
     double n_b = 0.0;
     /// X = (N/n_b)(1 - epsilon) (dimensionless, Fig. 4).
     double X = 0.0;
@@ -48,8 +50,9 @@ struct Observables {
     /// sigma = t_ev / t_c (dimensionless, Eq. 13), measured; nullopt when t_c = 0 or no
     /// collisions.
     std::optional<double> sigma;
-    /// The paper's estimate l/(v_bar t_c) with l = (h_cm - h_cm0) L/(N d0) (after Eq. 12);
-    /// nullopt when undefined (t_c = 0, beads at rest, or delta_h <= 0).
+    /// The paper's estimate l/(v_bar t_c) with l = (h_cm - h_cm0) L/(N d0) (after Eq. 12), in
+    /// D dimensions l = (h_cm - h_cm0) A/(N d0^(D-1)) with A the floor measure (1, L, W D or
+    /// pi R^2); nullopt when undefined (t_c = 0, beads at rest, or delta_h <= 0).
     std::optional<double> sigma_paper_estimate;
     /// x_max [m]: largest penetration during the measurement (MD); largest round-off
     /// overlap (ED).
