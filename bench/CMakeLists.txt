@@ -5,3 +5,8 @@ if(TARGET vibrobed_ed AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ed_bench.cpp)
   add_executable(bench_ed ed_bench.cpp)
   target_link_libraries(bench_ed PRIVATE vibrobed_ed benchmark::benchmark)
 endif()
+# 3D against 2D, side by side (docs/performance.md, "3D").
+if(TARGET vibrobed_ed)
+  add_executable(bench_dim3 dim3_bench.cpp)
+  target_link_libraries(bench_dim3 PRIVATE vibrobed_md vibrobed_ed benchmark::benchmark)
+endif()
