@@ -43,6 +43,7 @@ vibrobed_test(test_paper_bed validation validation/test_paper_bed.cpp)
 vibrobed_test(test_md_ed_agreement validation validation/test_md_ed_agreement.cpp)
 vibrobed_test(test_contact_benchmarks validation validation/test_contact_benchmarks.cpp)
 vibrobed_test(test_md_ed_friction validation validation/test_md_ed_friction.cpp)
+vibrobed_test(test_md_ed_agreement_3d validation validation/test_md_ed_agreement_3d.cpp)
 vibrobed_test(test_column_eq4 validation validation/test_column_eq4.cpp)
 target_link_libraries(test_column_eq4 PRIVATE vibrobed_analysis fmt::fmt)
 
@@ -50,6 +51,8 @@ add_subdirectory(analysis)
 add_subdirectory(io)
 vibrobed_test(test_paper_cli validation regression/test_paper_cli.cpp)
 add_dependencies(test_paper_cli vibrobed_cli)
+vibrobed_test(test_study_cli validation regression/test_study_cli.cpp)
+add_dependencies(test_study_cli vibrobed_cli)
 
 # The cluster path through a real single-node Slurm (skipped, status 77, without Slurm).
 add_test(NAME SlurmArray.MatchesLocalPool

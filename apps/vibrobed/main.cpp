@@ -13,6 +13,7 @@
 #include "vibrobed/paper/paper_figures.hpp"
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/runner/run_output.hpp"
+#include "vibrobed/study/study_3d.hpp"
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -170,6 +171,21 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
     return 0;
 }
 
+int cmd_study(const std::string& name, StudyOptions o, bool quiet) {
+    if (o.out_dir.empty()) o.out_dir = fmt::format("study-{}{}", name, o.quick ? "-quick" : "");
+    Progress progress(!quiet && isatty(STDERR_FILENO));
+    const auto r = run_study(name, o, [&](std::size_t done, std::size_t total) {
+        progress.update(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+    });
+    progress.finish();
+    for (const auto& line : r.summary) std::cout << line << '\n';
+    for (const auto& fail : r.failures)
+        std::cerr << "point left out (run failed): " << fail << '\n';
+    std::cout << fmt::format("study {}: {}/study3d.png, .svg; numbers in {}/study3d-results.json\n",
+                             name, o.out_dir, o.out_dir);
+    return 0;
+}
+
 int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
              const std::string& where, std::string out, bool linear) {
     ResultsStore store(store_path_for(dir), ResultsStore::Mode::read_only);
@@ -237,6 +253,18 @@ int main(int argc, char** argv) {
     paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)");
     paper->add_flag("--quiet", paper_quiet, "no progress line");
 
+    std::string study_name;
+    StudyOptions study_options;
+    bool study_quiet = false;
+    auto* study = app.add_subcommand("study", "a study beyond the paper (3d: the scaling of "
+                                              "h_cm - h_cm0 in 3D beds): sweeps, fits, figures");
+    study->add_option("name", study_name, "3d")->required()->check(CLI::IsMember(study_names()));
+    study->add_flag("--quick", study_options.quick, "fewer points and cycles (minutes)");
+    study->add_option("--out", study_options.out_dir,
+                      "output directory (default study-NAME[-quick]; an existing one is resumed)");
+    study->add_option("--jobs", study_options.jobs, "worker threads (default: all cores)");
+    study->add_flag("--quiet", study_quiet, "no progress line");
+
     std::string plot_dir, plot_x = "A0_omega", plot_y = "delta_h", plot_where, plot_out;
     bool plot_linear = false;
     auto* plot = app.add_subcommand("plot", "plot two stored observables of a sweep directory");
@@ -266,6 +294,7 @@ int main(int argc, char** argv) {
         if (*run) return cmd_run(run_args, out_dir, quiet);
         if (*check) return cmd_check(check_args, json);
         if (*paper) return cmd_paper(paper_figure, paper_options, paper_quiet);
+        if (*study) return cmd_study(study_name, study_options, study_quiet);
         if (*plot) return cmd_plot(plot_dir, plot_x, plot_y, plot_where, plot_out, plot_linear);
         if (analysis_action) return analysis_action();
     } catch (const vibrobed::InputError& e) {

@@ -58,3 +58,4 @@ add_subdirectory(paper)
 # The whole library for users (exported as vibrobed::vibrobed): runs, engines, sweeps, fits.
 add_library(vibrobed INTERFACE)
 target_link_libraries(vibrobed INTERFACE vibrobed_runner vibrobed_analysis)
+add_subdirectory(study)
