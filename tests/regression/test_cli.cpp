@@ -250,6 +250,12 @@ snapshot_interval = 2
                   .status,
               0);
     EXPECT_TRUE(fs::exists(dir_ / "cyl" / "trajectory.h5"));
+    // Extended XYZ of a cylinder: the cell is its bounding box 2R x 2R (axis at x = y = R).
+    ASSERT_EQ(run("run " + cyl.string() + " --engine ed --quiet --out " + (dir_ / "cyl-xyz").string())
+                  .status,
+              0);
+    EXPECT_NE(slurp(dir_ / "cyl-xyz" / "snapshots.xyz").find("Lattice=\"0.006 0 0 0 0.006 0"),
+              std::string::npos);
     // The column: no [box]; a 1D trajectory.
     const auto col =
         write("col.toml",
