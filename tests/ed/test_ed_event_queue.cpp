@@ -1,5 +1,5 @@
 // Event queue (ed/event_queue.hpp) against a sorted std::vector reference (issue 3,
-// acceptance test (f); STYLE.md section 8, DynamO event_sorters_test.cpp).
+// acceptance test (f); cf. DynamO event_sorters_test.cpp).
 #include "vibrobed/core/rng.hpp"
 #include "vibrobed/ed/event_queue.hpp"
 

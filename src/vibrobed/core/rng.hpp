@@ -1,5 +1,5 @@
 #pragma once
-// Deterministic random numbers (STYLE.md §7): one seed per scenario, one independent stream
+// Deterministic random numbers: one seed per scenario, one independent stream
 // per purpose. The generator is xoshiro256** seeded through splitmix64 from (seed, stream);
 // uniforms and normals are built from raw bits here so results do not depend on the
 // standard library's distributions.

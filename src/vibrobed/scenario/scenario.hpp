@@ -1,5 +1,5 @@
 #pragma once
-// Scenario: the physical system, shared by both engines (STYLE.md §3). Plain values;
+// Scenario: the physical system, shared by both engines. Plain values;
 // validate() checks every rule and throws InputError naming key, value and rule.
 #include "vibrobed/scenario/box.hpp"
 #include "vibrobed/scenario/contact_spec.hpp"
