@@ -22,8 +22,18 @@ Scenario bed(std::size_t n, double width_over_d) {
     return s;
 }
 
-void run_bed(benchmark::State& state, std::size_t n, double width, Integrator integ) {
-    const Scenario s = bed(n, width);
+/// The contact law of a benchmark: the paper's, with friction (mu = 0.5 for beads, walls and
+/// plate, k_t = 2/7 K), or Hertz with the same contact time at 1 m/s and friction (nu = 0.3).
+enum class Law { paper, friction, hertz_friction };
+
+void run_bed(benchmark::State& state, std::size_t n, double width, Integrator integ,
+             Law law = Law::paper) {
+    Scenario s = bed(n, width);
+    if (law != Law::paper) s.contact.friction = 0.5;
+    if (law == Law::hertz_friction) {
+        s.contact.model = NormalLaw::hertz;
+        s.contact.poisson_ratio = 0.3;
+    }
     MdOptions o;
     o.timestep = 1e-6;
     o.integrator = integ;
@@ -43,10 +53,24 @@ void run_bed(benchmark::State& state, std::size_t n, double width, Integrator in
 void BM_bed_N50_gear5(benchmark::State& s) { run_bed(s, 50, 13.0, Integrator::gear5); }
 void BM_bed_N50_verlet(benchmark::State& s) { run_bed(s, 50, 13.0, Integrator::verlet); }
 void BM_bed_N5000_gear5(benchmark::State& s) { run_bed(s, 5000, 1250.5, Integrator::gear5); }
+// Friction (the Cundall-Strack spring, spins integrated): the step's cost against the
+// frictionless one above (issue target: at most 2x).
+void BM_bed_N50_gear5_friction(benchmark::State& s) {
+    run_bed(s, 50, 13.0, Integrator::gear5, Law::friction);
+}
+void BM_bed_N5000_gear5_friction(benchmark::State& s) {
+    run_bed(s, 5000, 1250.5, Integrator::gear5, Law::friction);
+}
+void BM_bed_N50_gear5_hertz_friction(benchmark::State& s) {
+    run_bed(s, 50, 13.0, Integrator::gear5, Law::hertz_friction);
+}
 
 } // namespace
 
 BENCHMARK(BM_bed_N50_gear5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_bed_N50_verlet)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_bed_N5000_gear5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_bed_N50_gear5_friction)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_bed_N5000_gear5_friction)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_bed_N50_gear5_hertz_friction)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
