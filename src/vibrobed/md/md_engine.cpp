@@ -357,7 +357,13 @@ void MdEngine<Dim>::compute_forces(const Law& law, double zp, double vp, const d
             }
         }
         if constexpr (Dim == 3) {
-            if (cylinder) {
+            // A bead with rho^2 clearly below (R - r)^2 cannot touch the curved wall: the
+            // square root (a fifth of a cylinder bed's step when taken for every bead) is
+            // left to the beads near it, where cylinder_wall_contact decides exactly (the
+            // margin 1e-12 keeps the decision, and so the results, those of the full test).
+            const double dx = pos[i * 3] - axis, dy = pos[i * 3 + 1] - axis;
+            const double inner = R - ri;
+            if (cylinder && (inner <= 0.0 || dx * dx + dy * dy >= inner * inner * (1.0 - 1e-12))) {
                 const Vec<3> r{{pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2]}};
                 const CylinderWallContact cw = cylinder_wall_contact(r, ri, axis, R);
                 if (cw.overlap > 0.0)
