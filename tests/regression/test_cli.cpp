@@ -282,6 +282,12 @@ snapshot_interval = 2
         EXPECT_NE(r.err.find(b.key), std::string::npos) << b.set << ": " << r.err;
         EXPECT_FALSE(fs::exists(dir_ / "bad")) << b.set;
     }
+    // A cylinder (its radius) in 2D.
+    const auto flat =
+        run("run " + cyl.string() + " --set dimension=2 --out " + (dir_ / "bad").string());
+    EXPECT_EQ(flat.status, 2) << flat.err;
+    EXPECT_NE(flat.err.find("box."), std::string::npos) << flat.err;
+    EXPECT_FALSE(fs::exists(dir_ / "bad"));
     const auto narrow =
         run("run " + cyl.string() + " --set box.radius=0.4e-3 --out " + (dir_ / "bad").string());
     EXPECT_EQ(narrow.status, 2) << narrow.err;
