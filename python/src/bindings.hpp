@@ -45,9 +45,12 @@ class Scenario {
 /// A scenario argument: a Scenario, a path (str or os.PathLike) of a scenario file, or a dict.
 Scenario scenario_from(const py::handle& value);
 
-/// A snapshot of the bed (observe/snapshot.hpp) held by Python; its arrays are views.
+/// A snapshot of the bed (observe/snapshot.hpp) held by Python, in the scenario's dimension;
+/// its arrays are views.
 struct PySnapshot {
-    Snapshot<2> s;
+    AnySnapshot s;
+    /// Calls f(const Snapshot<D>&) for the snapshot's dimension D.
+    template <class F> decltype(auto) visit(F&& f) const { return std::visit(std::forward<F>(f), s); }
 };
 
 /// Lets C++ work run with the GIL released and still be stopped by Ctrl-C: the work calls
@@ -94,5 +97,24 @@ py::array rows_view(const std::vector<Row>& rows, const py::handle& owner) {
 
 /// A read-only numpy view of a vector of doubles, kept alive by owner.
 py::array vector_view(const std::vector<double>& v, const py::handle& owner);
+
+/// Positions or velocities of a snapshot as a read-only view (N, D), kept alive by owner.
+template <int D> py::array vectors_view(const std::vector<Vec<D>>& v, const py::handle& owner) {
+    return rows_view<static_cast<std::size_t>(D)>(v, owner);
+}
+
+/// Spins of a snapshot: a read-only view (N, 1) in 2D (about the axis normal to the plane)
+/// and (N, 3) in 3D; a new array of zeros when the engine does not track rotation, and
+/// (N, 0) in 1D (no rotation).
+template <int D> py::object spins_view(const Snapshot<D>& s, const py::handle& owner) {
+    constexpr auto columns = static_cast<std::size_t>(spin_components<D>);
+    if constexpr (columns == 0) {
+        return py::module_::import("numpy").attr("zeros")(py::make_tuple(s.size(), 0));
+    } else {
+        if (s.spin.empty())
+            return py::module_::import("numpy").attr("zeros")(py::make_tuple(s.size(), columns));
+        return rows_view<columns>(s.spin, owner);
+    }
+}
 
 } // namespace vibrobed::python

@@ -2,6 +2,8 @@
 
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/md/md_engine.hpp"
+#include "vibrobed/core/dimension.hpp"
+#include "vibrobed/observe/rotation.hpp"
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
@@ -16,34 +18,39 @@
 namespace vibrobed::python {
 namespace {
 
-/// vibrobed.Engine: one engine (MD or ED, by the scenario) stepped from Python on the
-/// engines' public interface (advance_to, time, snapshot, stats).
+/// vibrobed.Engine: one engine (MD or ED, by the scenario; 1D, 2D or 3D, by its dimension)
+/// stepped from Python on the engines' public interface (advance_to, time, snapshot, stats).
 class PyEngine {
   public:
     explicit PyEngine(const Scenario& scenario) : config_(scenario.config()) {
         preflight(config_);
-        const auto init = build_initial_state<2>(config_.scenario);
-        if (config_.engine == EngineKind::md)
-            engine_ = std::make_unique<MdEngine<2>>(config_.scenario, resolved_md_options(config_), init);
-        else {
+        with_dimension(config_.scenario.dim, [&](auto d) {
+            constexpr int D = decltype(d)::value;
+            // The state run_scenario starts from (the ED lattice with its play).
+            const auto init = run_initial_state<D>(config_);
+            if (config_.engine == EngineKind::md) {
+                engine_ = std::make_unique<MdEngine<D>>(config_.scenario, resolved_md_options(config_), init);
+            } else {
 #ifdef VIBROBED_HAVE_ED
-            engine_ = std::make_unique<EdEngine<2>>(config_.scenario, config_.ed, init);
+                engine_ = std::make_unique<EdEngine<D>>(config_.scenario, config_.ed, init);
 #else
-            throw InputError("engine", "\"ed\"", "this build has no event-driven engine");
+                throw InputError("engine", "\"ed\"", "this build has no event-driven engine");
 #endif
-        }
+            }
+        });
     }
 
     [[nodiscard]] double time() const {
         return std::visit([](const auto& e) { return e->time(); }, engine_);
     }
-    [[nodiscard]] Snapshot<2> snapshot() const {
-        return std::visit([](const auto& e) { return e->snapshot(); }, engine_);
+    [[nodiscard]] AnySnapshot snapshot() const {
+        return std::visit([](const auto& e) { return AnySnapshot{e->snapshot()}; }, engine_);
     }
     [[nodiscard]] EngineStats stats() const {
         return std::visit([](const auto& e) { return e->stats(); }, engine_);
     }
     [[nodiscard]] const RunConfig& config() const { return config_; }
+    [[nodiscard]] int dimension() const { return config_.scenario.dim; }
     /// The engine's own diameters [m], input order (no copy).
     [[nodiscard]] const std::vector<double>& diameters() const {
         return std::visit([](const auto& e) -> const std::vector<double>& { return e->diameters(); },
@@ -51,13 +58,17 @@ class PyEngine {
     }
 
     /// Advances to t with the GIL released, one drive period at a time so that Ctrl-C is
-    /// seen within a period. The engines are driven only forward, so the trajectory is the
-    /// one of a single advance_to(t).
+    /// seen within a period at the latest (the engines also stop at once on the cancel
+    /// token, which poll() sets). The engines are driven only forward, so the trajectory is
+    /// the one of a single advance_to(t).
     void advance_to(double t) {
         // MD's time is a whole number of steps: a t within half a step behind it is no step.
-        const double slack = std::holds_alternative<std::unique_ptr<MdEngine<2>>>(engine_)
-                                 ? 0.5 * std::get<std::unique_ptr<MdEngine<2>>>(engine_)->timestep()
-                                 : 0.0;
+        const double slack = std::visit(
+            [](const auto& e) {
+                if constexpr (requires { e->timestep(); }) return 0.5 * e->timestep();
+                else return 0.0;
+            },
+            engine_);
         if (!(t >= time() - slack))
             throw InputError("t", fmt::format("{}", t),
                              fmt::format("must be >= the engine's time {} [s]", time()));
@@ -82,12 +93,15 @@ class PyEngine {
     }
 
   private:
-    RunConfig config_;
+    template <int D> using Md = std::unique_ptr<MdEngine<D>>;
 #ifdef VIBROBED_HAVE_ED
-    std::variant<std::unique_ptr<MdEngine<2>>, std::unique_ptr<EdEngine<2>>> engine_;
+    template <int D> using Ed = std::unique_ptr<EdEngine<D>>;
+    using AnyEngine = std::variant<Md<1>, Md<2>, Md<3>, Ed<1>, Ed<2>, Ed<3>>;
 #else
-    std::variant<std::unique_ptr<MdEngine<2>>> engine_;
+    using AnyEngine = std::variant<Md<1>, Md<2>, Md<3>>;
 #endif
+    RunConfig config_;
+    AnyEngine engine_;
 };
 
 py::dict stats_dict(const EngineStats& st) {
@@ -155,20 +169,22 @@ computed another way may differ by rounding.)")
             "positions",
             [](const PyEngine& e) {
                 py::object s = py::cast(PySnapshot{e.snapshot()});
-                return rows_view<2>(s.cast<const PySnapshot&>().s.position, s);
+                return py::object(s.attr("positions"));
             },
-            "Bead centres [m] at `time`, shape (N, 2) (x, z); a new array.")
+            "Bead centres [m] at `time`, shape (N, D): (z), (x, z) or (x, y, z); a new array.")
         .def_property_readonly(
             "velocities",
             [](const PyEngine& e) {
                 py::object s = py::cast(PySnapshot{e.snapshot()});
-                return rows_view<2>(s.cast<const PySnapshot&>().s.velocity, s);
+                return py::object(s.attr("velocities"));
             },
-            "Velocities [m/s] at `time`, shape (N, 2); a new array.")
+            "Velocities [m/s] at `time`, shape (N, D); a new array.")
         .def_property_readonly(
             "spins",
             [](const PyEngine& e) { return py::object(py::cast(PySnapshot{e.snapshot()}).attr("spins")); },
-            "Angular velocities [1/s], shape (N, 1); a new array (zeros without rotation).")
+            "Angular velocities [1/s]: shape (N, 1) in 2D, (N, 3) in 3D, (N, 0) in 1D; a new "
+            "array (zeros without rotation).")
+        .def_property_readonly("dimension", &PyEngine::dimension, "D: 1, 2 or 3 (the scenario's).")
         .def_property_readonly(
             "diameters",
             [](const py::object& self) { return vector_view(self.cast<const PyEngine&>().diameters(), self); },
@@ -176,23 +192,29 @@ computed another way may differ by rounding.)")
         .def(
             "energies",
             [](const PyEngine& e) {
-                const auto s = e.snapshot();
-                py::dict d;
-                d["kinetic"] = kinetic_energy(s);
-                d["potential"] = potential_energy(s, e.config().scenario.gravity);
-                d["elastic"] = s.elastic_energy;
-                d["total"] = kinetic_energy(s) + potential_energy(s, e.config().scenario.gravity) +
-                             s.elastic_energy;
-                return d;
+                return std::visit(
+                    [&](const auto& s) {
+                        const double g = e.config().scenario.gravity;
+                        const double ek = kinetic_energy(s), ep = potential_energy(s, g);
+                        const double er = rotation_sample(s).rotational_energy;
+                        py::dict d;
+                        d["kinetic"] = ek;
+                        d["rotational"] = er;
+                        d["potential"] = ep;
+                        d["elastic"] = s.elastic_energy;
+                        d["total"] = ek + er + ep + s.elastic_energy;
+                        return d;
+                    },
+                    e.snapshot());
             },
-            "Energies at `time` [J]: kinetic sum m v^2/2, potential sum m g z, elastic (MD "
-            "springs), total.")
+            "Energies at `time` [J]: kinetic sum m v^2/2, rotational sum I w^2/2, potential sum "
+            "m g z, elastic (MD springs: normal and tangential), total.")
         .def("stats", [](const PyEngine& e) { return stats_dict(e.stats()); },
              "The engine's running diagnostics: collisions {pair, wall, plate, total}, "
              "max_overlap [m], counters (the engine's, as summary.json's diagnostics), warnings.")
         .def("__len__", [](const PyEngine& e) { return e.diameters().size(); })
         .def("__repr__", [](const PyEngine& e) {
-            return fmt::format("<vibrobed.Engine {} t = {:.6g} s, N = {}>", engine_name(e.config().engine),
+            return fmt::format("<vibrobed.Engine {} {}D t = {:.6g} s, N = {}>", engine_name(e.config().engine), e.dimension(),
                                e.time(), e.diameters().size());
         });
 }

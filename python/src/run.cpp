@@ -5,6 +5,7 @@
 #include "vibrobed/io/summary.hpp"
 #include "vibrobed/observe/com_height.hpp"
 #include "vibrobed/observe/density_profile.hpp"
+#include "vibrobed/observe/rotation.hpp"
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/runner/run_output.hpp"
@@ -90,32 +91,33 @@ py::dict run(const py::object& scenario_arg, const py::object& out, const py::ob
     d["summary"] = to_python(summary_json(config, *result));
     d["profile"] = profile_columns(profile_table(result->measurement));
     d["timeseries"] = timeseries_columns(result->measurement);
-    if (const auto* s2 = std::get_if<Snapshot<2>>(&result->final_state))
-        d["final"] = py::cast(PySnapshot{*s2});
-    else
-        d["final"] = py::none();
+    d["final"] = py::cast(PySnapshot{result->final_state});
     d["warnings"] = py::cast(result->warnings);
     d["out"] = dir.empty() ? py::object(py::none()) : py::object(py::str(dir));
     return d;
 }
 
-py::dict density_profile_of(const PySnapshot& s, std::size_t bins, const py::object& max_height) {
-    double top = 0.0;
-    for (std::size_t i = 0; i < s.s.size(); ++i)
-        top = std::max(top, s.s.position[i].z() + 0.5 * s.s.diameter[i]);
-    const bool grow = max_height.is_none();
-    const double h = grow ? std::max(top, 1e-300) : max_height.cast<double>();
-    if (!(h > 0.0)) throw InputError("max_height", fmt::format("{}", h), "must be > 0 [m]");
-    if (bins < 1) throw InputError("bins", "0", "must be >= 1");
-    DensityProfile p(bins, grow ? h * (1.0 + 1e-12) : h, false);
-    p.add(s.s);
-    Measurement m;
-    m.profile = p;
-    m.com_height_phase0.mean = com_height(s.s);
-    py::dict d = profile_columns(profile_table(m));
-    d["outside_fraction"] = p.outside_fraction();
-    return d;
+py::dict density_profile_of(const PySnapshot& snap, std::size_t bins, const py::object& max_height) {
+    return snap.visit([&](const auto& s) {
+        double top = 0.0;
+        for (std::size_t i = 0; i < s.size(); ++i)
+            top = std::max(top, s.position[i].z() + 0.5 * s.diameter[i]);
+        const bool grow = max_height.is_none();
+        const double h = grow ? std::max(top, 1e-300) : max_height.cast<double>();
+        if (!(h > 0.0)) throw InputError("max_height", fmt::format("{}", h), "must be > 0 [m]");
+        if (bins < 1) throw InputError("bins", "0", "must be >= 1");
+        DensityProfile p(bins, grow ? h * (1.0 + 1e-12) : h, false);
+        p.add(s);
+        Measurement m;
+        m.profile = p;
+        m.com_height_phase0.mean = com_height(s);
+        py::dict d = profile_columns(profile_table(m));
+        d["outside_fraction"] = p.outside_fraction();
+        return d;
+    });
 }
+
+int dimension_of(const PySnapshot& s) { return static_cast<int>(s.s.index()) + 1; }
 
 } // namespace
 
@@ -123,59 +125,79 @@ void bind_run(py::module_& m) {
     py::class_<PySnapshot>(m, "Snapshot", R"(The bed at one instant (observe/snapshot.hpp), SI units.
 
 Its arrays are read-only numpy views of the snapshot's own storage (no copy); copy them
-(np.array(s.positions)) to change them. Beads are in input order. In 2D a position is
-(x, z) with z the height above the plate's mean position.)")
-        .def_property_readonly("time", [](const PySnapshot& s) { return s.s.time; }, "t [s].")
+(np.array(s.positions)) to change them. Beads are in input order. A position has the
+scenario's dimension D: (z) in 1D, (x, z) in 2D, (x, y, z) in 3D, z the height above the
+plate's mean position.)")
+        .def_property_readonly("time", [](const PySnapshot& s) { return s.visit([](const auto& x) { return x.time; }); },
+                               "t [s].")
+        .def_property_readonly("dimension", &dimension_of, "D: 1, 2 or 3.")
         .def_property_readonly(
             "positions", [](const py::object& self) {
-                return rows_view<2>(self.cast<const PySnapshot&>().s.position, self);
+                return self.cast<const PySnapshot&>().visit(
+                    [&](const auto& s) { return vectors_view(s.position, self); });
             },
-            "Bead centres [m], shape (N, 2): (x, z).")
+            "Bead centres [m], shape (N, D): (z), (x, z) or (x, y, z).")
         .def_property_readonly(
             "velocities", [](const py::object& self) {
-                return rows_view<2>(self.cast<const PySnapshot&>().s.velocity, self);
+                return self.cast<const PySnapshot&>().visit(
+                    [&](const auto& s) { return vectors_view(s.velocity, self); });
             },
-            "Velocities [m/s], shape (N, 2).")
+            "Velocities [m/s], shape (N, D).")
         .def_property_readonly(
             "spins",
-            [](const py::object& self) -> py::object {
-                const auto& s = self.cast<const PySnapshot&>().s;
-                if (s.spin.empty())
-                    return py::module_::import("numpy").attr("zeros")(py::make_tuple(s.size(), 1));
-                return rows_view<1>(s.spin, self);
+            [](const py::object& self) {
+                return self.cast<const PySnapshot&>().visit(
+                    [&](const auto& s) { return spins_view(s, self); });
             },
-            "Angular velocities [1/s] about the axis normal to the plane, shape (N, 1) "
-            "(zeros, a new array, when the engine does not track rotation).")
+            "Angular velocities [1/s]: shape (N, 1) in 2D (about the axis normal to the plane, "
+            "positive counter-clockwise with x right and z up), (N, 3) in 3D, (N, 0) in 1D; "
+            "zeros (a new array) when the engine does not track rotation.")
         .def_property_readonly(
             "diameters",
-            [](const py::object& self) { return vector_view(self.cast<const PySnapshot&>().s.diameter, self); },
+            [](const py::object& self) {
+                return self.cast<const PySnapshot&>().visit(
+                    [&](const auto& s) { return vector_view(s.diameter, self); });
+            },
             "Diameters [m], shape (N,).")
         .def_property_readonly(
             "masses",
-            [](const py::object& self) { return vector_view(self.cast<const PySnapshot&>().s.mass, self); },
+            [](const py::object& self) {
+                return self.cast<const PySnapshot&>().visit(
+                    [&](const auto& s) { return vector_view(s.mass, self); });
+            },
             "Masses [kg], shape (N,).")
-        .def_property_readonly("plate_position", [](const PySnapshot& s) { return s.s.plate_position; },
+        .def_property_readonly("plate_position",
+                               [](const PySnapshot& s) { return s.visit([](const auto& x) { return x.plate_position; }); },
                                "Plate height z0(t) [m].")
-        .def_property_readonly("plate_velocity", [](const PySnapshot& s) { return s.s.plate_velocity; },
+        .def_property_readonly("plate_velocity",
+                               [](const PySnapshot& s) { return s.visit([](const auto& x) { return x.plate_velocity; }); },
                                "Plate velocity [m/s].")
-        .def_property_readonly("elastic_energy", [](const PySnapshot& s) { return s.s.elastic_energy; },
+        .def_property_readonly("elastic_energy",
+                               [](const PySnapshot& s) { return s.visit([](const auto& x) { return x.elastic_energy; }); },
                                "Energy in the springs of open contacts [J] (MD; 0 in ED).")
-        .def("__len__", [](const PySnapshot& s) { return s.s.size(); })
+        .def("__len__", [](const PySnapshot& s) { return s.visit([](const auto& x) { return x.size(); }); })
         .def("__repr__", [](const PySnapshot& s) {
-            return fmt::format("<vibrobed.Snapshot t = {:.6g} s, N = {}, h_cm = {:.4g} m>", s.s.time,
-                               s.s.size(), com_height(s.s));
+            return s.visit([&](const auto& x) {
+                return fmt::format("<vibrobed.Snapshot {}D t = {:.6g} s, N = {}, h_cm = {:.4g} m>",
+                                   dimension_of(s), x.time, x.size(), com_height(x));
+            });
         });
 
     m.def("_run", &run, py::arg("scenario"), py::arg("out") = py::none(),
           py::arg("progress") = py::none(),
           "Runs a scenario (see vibrobed.run); progress(fraction) is called with the GIL held.");
-    m.def("h_cm", [](const PySnapshot& s) { return com_height(s.s); }, py::arg("snapshot"),
+    m.def("h_cm", [](const PySnapshot& s) { return s.visit([](const auto& x) { return com_height(x); }); },
+          py::arg("snapshot"),
           "h_cm [m]: the mean height of the bead centres (all beads weighted equally).");
-    m.def("kinetic_energy", [](const PySnapshot& s) { return kinetic_energy(s.s); },
+    m.def("kinetic_energy", [](const PySnapshot& s) { return s.visit([](const auto& x) { return kinetic_energy(x); }); },
           py::arg("snapshot"), "E_kin = sum m v^2/2 [J].");
-    m.def("potential_energy", [](const PySnapshot& s, double g) { return potential_energy(s.s, g); },
+    m.def("potential_energy",
+          [](const PySnapshot& s, double g) { return s.visit([&](const auto& x) { return potential_energy(x, g); }); },
           py::arg("snapshot"), py::arg("g") = 9.81,
           "E_pot = sum m g z [J], z from the plate's mean position.");
+    m.def("rotational_energy",
+          [](const PySnapshot& s) { return s.visit([](const auto& x) { return rotation_sample(x).rotational_energy; }); },
+          py::arg("snapshot"), "E_rot = sum I w^2/2 [J] (0 when the engine does not track rotation).");
     m.def("density_profile", &density_profile_of, py::arg("snapshot"), py::arg("bins") = 100,
           py::arg("max_height") = py::none(),
           R"(The number-density profile of one snapshot: a dict of numpy arrays h [m] (bin

@@ -72,3 +72,82 @@ def test_advance_backwards_is_an_error(bed_file):
     with pytest.raises(vibrobed.ScenarioError) as info:
         e.advance_to(0.01)
     assert info.value.key == "t"
+
+
+BED_3D = """seed = 5
+dimension = 3
+[particles]
+count = 30
+diameter = 1e-3
+[box]
+width = 4e-3
+depth = 4e-3
+[drive]
+frequency = 50.0
+acceleration = 8.0
+[contact]
+restitution = 0.9
+contact_time = 5e-5
+friction = 0.3
+[ed]
+tangential_restitution = 0.5
+[run]
+transient_cycles = 3
+measure_cycles = 6
+samples_per_cycle = 2
+"""
+
+COLUMN_1D = """seed = 2
+dimension = 1
+[particles]
+count = 5
+diameter = 1e-3
+[drive]
+frequency = 50.0
+acceleration = 8.0
+[contact]
+restitution = 0.9
+contact_time = 5e-5
+[run]
+transient_cycles = 3
+measure_cycles = 6
+samples_per_cycle = 2
+"""
+
+
+@pytest.mark.parametrize("engine", ["md", "ed"])
+def test_a_rough_3d_bed_steps_as_it_runs(tmp_path, engine):
+    p = tmp_path / "bed3d.toml"
+    p.write_text(BED_3D)
+    s = vibrobed.Scenario.load(p).set("engine", engine)
+    r = vibrobed.run(s, progress=False)
+    e = vibrobed.Engine(s)
+    assert e.dimension == 3 and e.positions.shape == (30, 3)
+    for k in range(6):
+        e.advance_to(e.sample_time(k))
+        assert vibrobed.h_cm(e.snapshot()) == r.timeseries["h_cm_phase0"][k], k
+    e.advance_to(e.sample_time(6))
+    final = e.snapshot()
+    assert final.dimension == 3 and r.final.dimension == 3
+    assert np.array_equal(final.positions, r.final.positions)
+    assert np.array_equal(final.spins, r.final.spins)
+    # Friction has spun the beads up: spins are 3-vectors, not all zero.
+    assert final.spins.shape == (30, 3) and np.any(final.spins != 0.0)
+    en = e.energies()
+    inertia = 0.4 * final.masses * (0.5 * final.diameters) ** 2
+    assert en["rotational"] == pytest.approx(
+        0.5 * np.sum(inertia * np.sum(final.spins ** 2, axis=1)), rel=1e-12)
+    assert en["rotational"] == vibrobed.rotational_energy(final) > 0.0
+
+
+@pytest.mark.parametrize("engine", ["md", "ed"])
+def test_the_1d_column_steps_as_it_runs(tmp_path, engine):
+    p = tmp_path / "column.toml"
+    p.write_text(COLUMN_1D)
+    s = vibrobed.Scenario.load(p).set("engine", engine)
+    r = vibrobed.run(s, progress=False)
+    e = vibrobed.Engine(s)
+    assert e.dimension == 1 and e.positions.shape == (5, 1) and e.spins.shape == (5, 0)
+    e.advance_to(e.sample_time(6))
+    assert np.array_equal(e.snapshot().positions, r.final.positions)
+    assert vibrobed.h_cm(e.snapshot()) == pytest.approx(np.mean(e.positions[:, 0]), rel=1e-14)

@@ -252,6 +252,13 @@ DerivedParameters derived_parameters(const RunConfig& c) {
     return d;
 }
 
+template <int D> ParticleState<D> run_initial_state(const RunConfig& c) {
+    return initial_state_of<D>(c);
+}
+template ParticleState<1> run_initial_state<1>(const RunConfig&);
+template ParticleState<2> run_initial_state<2>(const RunConfig&);
+template ParticleState<3> run_initial_state<3>(const RunConfig&);
+
 void preflight(const RunConfig& c) {
     c.scenario.validate();
     in_dimension(c, [&](auto d) { (void)initial_state_of<decltype(d)::value>(c); });

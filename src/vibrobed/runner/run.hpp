@@ -9,6 +9,7 @@
 #include "vibrobed/observe/observables.hpp"
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/observe/snapshot.hpp"
+#include "vibrobed/scenario/initial_state.hpp"
 
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -71,6 +72,11 @@ Summary make_summary(const RunConfig& config, const RunResult& result);
 
 /// summary.json's object: summary_to_json(make_summary(config, result)).
 nlohmann::json summary_json(const RunConfig& config, const RunResult& result);
+
+/// The initial state a run of this configuration starts from, in D = scenario.dim
+/// dimensions (lattice with the engine's packing options, random or CSV). For code that
+/// builds an engine itself (the Python binding) and must start where run_scenario does.
+template <int D> ParticleState<D> run_initial_state(const RunConfig& config);
 
 /// Runs one simulation. Throws InputError for configurations the engine cannot run,
 /// SimulationError for a physics breakdown and Cancelled when callbacks.cancel is set.
