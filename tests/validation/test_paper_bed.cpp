@@ -29,7 +29,7 @@ TEST(PaperBed, DeltaHAgreesWithEq15AndSigmaWithFig1) {
     // sigma > 2 (the paper's condition), and the measured value exceeds it by far.
     EXPECT_GT(o.sigma.value(), 20.0);
     // Steady-state penetration stays a few percent of d0 (x_max ~ v/omega0, Eq. 11).
-    EXPECT_LT(o.max_overlap_over_d, 0.1);
+    EXPECT_LT(o.max_overlap_over_d.value(), 0.1);
     // The time-averaged height exceeds h_cm0 as well and is close to the phase-zero one.
     EXPECT_NEAR(o.h_cm_mean, o.h_cm_phase0, 0.1 * dh);
 }

@@ -58,15 +58,21 @@ class Fields {
     std::string where_;
 };
 
-json collisions_json(const CollisionCounts& c, bool with_total) {
-    json j = {{"pair", c.pair}, {"wall", c.wall}, {"plate", c.plate}};
-    if (with_total) j["total"] = c.total();
+/// The counts as an object, or null when unknown (LAMMPS).
+json collisions_json(const std::optional<CollisionCounts>& c, bool with_total) {
+    if (!c) return nullptr;
+    json j = {{"pair", c->pair}, {"wall", c->wall}, {"plate", c->plate}};
+    if (with_total) j["total"] = c->total();
     return j;
 }
 
-CollisionCounts collisions_of(const Fields& f) {
-    return {f.integer<std::uint64_t>("pair"), f.integer<std::uint64_t>("wall"),
-            f.integer<std::uint64_t>("plate")};
+/// The counts of field k of f: an object, or null (unknown).
+std::optional<CollisionCounts> collisions_of(const Fields& f, const json& j, const char* k) {
+    const auto it = j.find(k);
+    if (it != j.end() && it->is_null()) return std::nullopt;
+    const Fields c(f.object(k), f.path(k));
+    return CollisionCounts{c.integer<std::uint64_t>("pair"), c.integer<std::uint64_t>("wall"),
+                           c.integer<std::uint64_t>("plate")};
 }
 
 constexpr const char* diagnostics_fixed_fields[] = {"collisions_total_run", "transient_max_overlap",
@@ -91,11 +97,11 @@ void to_json(json& j, const Observables& o) {
     j["t_ev"] = optional_number(o.t_ev);
     j["sigma"] = optional_number(o.sigma);
     j["sigma_paper_estimate"] = optional_number(o.sigma_paper_estimate);
-    j["max_overlap"] = o.max_overlap;
-    j["max_overlap_over_d"] = o.max_overlap_over_d;
+    j["max_overlap"] = optional_number(o.max_overlap);
+    j["max_overlap_over_d"] = optional_number(o.max_overlap_over_d);
     j["kinetic_energy"] = o.kinetic_energy;
     j["potential_energy"] = o.potential_energy;
-    j["elastic_energy"] = o.elastic_energy;
+    j["elastic_energy"] = optional_number(o.elastic_energy);
     j["mean_square_speed"] = o.mean_square_speed;
     j["rotational_energy"] = o.rotational_energy;
     j["translational_temperature"] = o.translational_temperature;
@@ -125,11 +131,11 @@ void from_json(const json& j, Observables& o) {
     o.t_ev = f.optional("t_ev");
     o.sigma = f.optional("sigma");
     o.sigma_paper_estimate = f.optional("sigma_paper_estimate");
-    o.max_overlap = f.number("max_overlap");
-    o.max_overlap_over_d = f.number("max_overlap_over_d");
+    o.max_overlap = f.optional("max_overlap");
+    o.max_overlap_over_d = f.optional("max_overlap_over_d");
     o.kinetic_energy = f.number("kinetic_energy");
     o.potential_energy = f.number("potential_energy");
-    o.elastic_energy = f.number("elastic_energy");
+    o.elastic_energy = f.optional("elastic_energy");
     o.mean_square_speed = f.number("mean_square_speed");
     // Absent from the summaries of versions before rotation was tracked: zero, unknown ratio.
     auto number_or_zero = [&](const char* k) { return f.has(k) ? f.number(k) : 0.0; };
@@ -139,7 +145,7 @@ void from_json(const json& j, Observables& o) {
     o.temperature_ratio = f.has("temperature_ratio") ? f.optional("temperature_ratio") : std::nullopt;
     o.mean_spin = number_or_zero("mean_spin");
     o.spin_rms = number_or_zero("spin_rms");
-    o.collisions = collisions_of(Fields(f.object("collisions"), f.path("collisions")));
+    o.collisions = collisions_of(f, j, "collisions");
     o.measured_time = f.number("measured_time");
     o.samples = f.integer<std::uint64_t>("samples");
 }
@@ -244,15 +250,14 @@ void to_json(json& j, const Diagnostics& d) {
     j = json::object();
     for (const auto& [k, v] : d.counters) j[k] = v;
     j["collisions_total_run"] = collisions_json(d.collisions_total_run, false);
-    j["transient_max_overlap"] = d.transient_max_overlap;
+    j["transient_max_overlap"] = optional_number(d.transient_max_overlap);
     j["profile_outside_fraction"] = d.profile_outside_fraction;
 }
 
 void from_json(const json& j, Diagnostics& d) {
     const Fields f(j, "summary.diagnostics");
-    d.collisions_total_run =
-        collisions_of(Fields(f.object("collisions_total_run"), f.path("collisions_total_run")));
-    d.transient_max_overlap = f.number("transient_max_overlap");
+    d.collisions_total_run = collisions_of(f, j, "collisions_total_run");
+    d.transient_max_overlap = f.optional("transient_max_overlap");
     d.profile_outside_fraction = f.number("profile_outside_fraction");
     // Every other field is one of the engine's counters.
     d.counters.clear();
@@ -282,7 +287,7 @@ void from_json(const json& j, Summary& s) {
     const Fields f(j, "summary");
     s.observables = j.get<Observables>();
     const auto engine = engine_from_name(f.string("engine"));
-    if (!engine) throw InputError("summary.engine: must be \"md\" or \"ed\"");
+    if (!engine) throw InputError("summary.engine: must be \"md\", \"ed\" or \"lammps\"");
     s.engine = *engine;
     s.version = f.string("version");
     s.scenario = f.object("scenario");

@@ -17,7 +17,7 @@ namespace vibrobed {
 struct Summary {
     /// The top-level observables.
     Observables observables;
-    /// "engine": "md" or "ed".
+    /// "engine": "md", "ed" or "lammps".
     EngineKind engine = EngineKind::md;
     /// "version": the program version that produced the run.
     std::string version;

@@ -128,11 +128,16 @@ std::string timeseries_csv(const Measurement& m, const nlohmann::json& scenario)
     std::string out = comment_header(scenario);
     out += "cycle,time,h_cm_phase0,h_cm_cycle_mean,kinetic_energy,potential_energy,"
            "pair_collisions,wall_collisions,plate_collisions,max_overlap\n";
-    for (const auto& r : m.cycles)
-        out += fmt::format("{},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{},{:.6g}\n", r.cycle,
+    // Unknown values (LAMMPS runs: collisions, penetration) are empty cells.
+    for (const auto& r : m.cycles) {
+        const auto& c = r.collisions;
+        out += fmt::format("{},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{},{}\n", r.cycle,
                            r.time, r.com_height, r.cycle_mean_height, r.kinetic_energy,
-                           r.potential_energy, r.collisions.pair, r.collisions.wall,
-                           r.collisions.plate, r.max_overlap);
+                           r.potential_energy, c ? fmt::format("{}", c->pair) : "",
+                           c ? fmt::format("{}", c->wall) : "",
+                           c ? fmt::format("{}", c->plate) : "",
+                           r.max_overlap ? fmt::format("{:.6g}", *r.max_overlap) : "");
+    }
     return out;
 }
 

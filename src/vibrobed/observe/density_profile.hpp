@@ -17,6 +17,18 @@ class DensityProfile {
     DensityProfile(std::size_t bins, double max_height, bool grow = false)
         : counts_(grow ? bins + (bins % 2) : bins, 0.0), max_height_(max_height), grow_(grow) {}
 
+    /// A profile histogrammed elsewhere (the LAMMPS import): counts per bin over
+    /// [0, max_height) [m], the number of bead observations in all and of those outside the
+    /// range (dimensionless counts). It no longer grows.
+    static DensityProfile from_counts(std::vector<double> counts, double max_height,
+                                      double total, double outside) {
+        DensityProfile p(counts.size(), max_height, false);
+        p.counts_ = std::move(counts);
+        p.total_ = total;
+        p.outside_ = outside;
+        return p;
+    }
+
     template <int Dim> void add(const Snapshot<Dim>& s) {
         double inv = static_cast<double>(counts_.size()) / max_height_;
         for (const auto& r : s.position) {

@@ -17,7 +17,9 @@ namespace vibrobed {
 
 /// The measured observables of a run (paper section II.C; docs/FORMATS.md, summary.json).
 /// An error is std::nullopt when it is unknown (fewer than min_blocks_for_error measured
-/// cycles, observe/block_average.hpp); JSON writes it as null and the CLI as "n/a".
+/// cycles, observe/block_average.hpp); JSON writes it as null and the CLI as "n/a". The
+/// other optional fields are unknown when the engine does not report them: LAMMPS runs
+/// (docs/lammps.md) give no collision counts, largest penetration or contact energy.
 struct Observables {
     /// h_cm [m]: mean bead-centre height at phase zero (t = k/f), over the measured cycles.
     double h_cm_phase0 = 0.0;
@@ -52,16 +54,16 @@ struct Observables {
     /// nullopt when undefined (t_c = 0, beads at rest, or delta_h <= 0).
     std::optional<double> sigma_paper_estimate;
     /// x_max [m]: largest penetration during the measurement (MD); largest round-off
-    /// overlap (ED).
-    double max_overlap = 0.0;
+    /// overlap (ED); unknown for LAMMPS.
+    std::optional<double> max_overlap;
     /// x_max / d0 (dimensionless).
-    double max_overlap_over_d = 0.0;
+    std::optional<double> max_overlap_over_d;
     /// Time average of E_kin = sum m v^2/2 [J].
     double kinetic_energy = 0.0;
     /// Time average of E_pot = sum m g z [J].
     double potential_energy = 0.0;
-    /// Time average of the energy in open contacts [J] (MD; 0 in ED).
-    double elastic_energy = 0.0;
+    /// Time average of the energy in open contacts [J] (MD; 0 in ED; unknown for LAMMPS).
+    std::optional<double> elastic_energy;
     /// Time average of <v^2> [m^2/s^2].
     double mean_square_speed = 0.0;
     /// Time average of the rotational energy sum I w^2 / 2 [J].
@@ -76,8 +78,8 @@ struct Observables {
     /// component) [1/s] and the RMS spin sqrt(<|w|^2>) [1/s].
     double mean_spin = 0.0;
     double spin_rms = 0.0;
-    /// Collisions during the measurement (dimensionless counts).
-    CollisionCounts collisions;
+    /// Collisions during the measurement (dimensionless counts); unknown for LAMMPS.
+    std::optional<CollisionCounts> collisions;
     /// Length of the measurement, measure_cycles T [s].
     double measured_time = 0.0;
     /// Number of snapshots averaged.
@@ -196,10 +198,10 @@ struct Diagnostics {
     /// neighbour_list_builds, neighbour_pairs; ED: docs/ed.md). Dimensionless counts
     /// unless the engine's documentation gives a unit (ED grid_top [m]).
     std::vector<std::pair<std::string, double>> counters;
-    /// Collisions during the whole run, transient included.
-    CollisionCounts collisions_total_run;
-    /// Largest penetration before the measurement [m].
-    double transient_max_overlap = 0.0;
+    /// Collisions during the whole run, transient included (unknown for LAMMPS).
+    std::optional<CollisionCounts> collisions_total_run;
+    /// Largest penetration before the measurement [m] (unknown for LAMMPS).
+    std::optional<double> transient_max_overlap;
     /// Fraction of bead observations outside the profile's range (dimensionless).
     double profile_outside_fraction = 0.0;
 };

@@ -11,6 +11,7 @@
 #include "vibrobed/observe/rotation.hpp"
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace vibrobed {
@@ -41,8 +42,10 @@ struct CycleRecord {
     double cycle_mean_height = 0.0;///< h_cm averaged over the cycle's S samples [m]
     double kinetic_energy = 0.0;   ///< E_kin [J] at phase zero
     double potential_energy = 0.0; ///< E_pot = sum m g z [J] at phase zero
-    CollisionCounts collisions;    ///< collisions during the cycle that ends here
-    double max_overlap = 0.0;      ///< largest penetration seen so far [m]
+    /// Collisions during the cycle that ends here (unknown for LAMMPS runs).
+    std::optional<CollisionCounts> collisions;
+    /// Largest penetration seen so far [m] (unknown for LAMMPS runs).
+    std::optional<double> max_overlap;
 };
 
 struct Measurement {

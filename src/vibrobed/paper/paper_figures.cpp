@@ -141,11 +141,15 @@ double or_nan(const std::optional<double>& v) { return v.value_or(std::nan(""));
 /// The paper's selection for fits: fluidised (alpha > 1, delta_h > 0), binary collisions
 /// (sigma > 2), and a penetration small enough for the linear model: x_max < 0.1 d0 (a
 /// fifth of the radius; the paper dropped "the values where x_max was found to be too
-/// large", i.e. comparable to the radius).
+/// large", i.e. comparable to the radius). LAMMPS runs report neither collisions nor
+/// penetrations (docs/lammps.md): for them sigma is the paper's own estimate l/(v_bar t_c)
+/// and the penetration is not checked.
 bool fit_worthy(const RunRecord& r) {
     const auto& o = obs(r);
+    const double sigma = r.engine == "lammps" ? or_nan(o.sigma_paper_estimate) : or_nan(o.sigma);
     return o.alpha > 1.0 && o.delta_h > 0.0 &&
-           (r.engine == "ed" || (or_nan(o.sigma) > 2.0 && o.max_overlap_over_d < 0.1));
+           (r.engine == "ed" ||
+            (sigma > 2.0 && (!o.max_overlap_over_d || *o.max_overlap_over_d < 0.1)));
 }
 
 nlohmann::json fit_json(const PowerLawFit& f) {
