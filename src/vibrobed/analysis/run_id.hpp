@@ -38,6 +38,9 @@ inline constexpr RunIdNeutralKey run_id_neutral_keys[] = {
     {"output", "snapshot_interval", "0"},   // frames only: the sampler measures the same
     {"output", "trajectory", ""},           // the frames' file format
     {"output", "checkpoint_interval", ""},  // how often the state is saved
+    {"lammps", "ranks", ""},                // how many MPI ranks run LAMMPS
+    {"lammps", "executable", ""},           // which LAMMPS binary
+    {"lammps", "mpirun", ""},               // which MPI launcher
 };
 
 /// The resolved scenario as it enters the run id: every neutral key reset to its

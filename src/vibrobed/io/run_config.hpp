@@ -3,6 +3,7 @@
 // Scenario plus engine choice, engine options, the measurement protocol and output choices.
 #include "vibrobed/core/engine_kind.hpp"
 #include "vibrobed/ed/ed_options.hpp"
+#include "vibrobed/lammps/lammps_options.hpp"
 #include "vibrobed/md/md_options.hpp"
 #include "vibrobed/scenario/scenario.hpp"
 
@@ -46,6 +47,8 @@ struct RunConfig {
     double damping = 0.0;
     MdOptions md;
     EdOptions ed;
+    /// How engine = "lammps" launches LAMMPS (ignored by the other engines).
+    LammpsOptions lammps;
     RunSpec run;
     OutputSpec output;
 

@@ -163,8 +163,9 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
     RunConfig c;
     Scenario& s = c.scenario;
     Reader top(&root, "");
-    c.engine = top.choice<EngineKind>("engine", EngineKind::md,
-                                      {{"md", EngineKind::md}, {"ed", EngineKind::ed}});
+    c.engine = top.choice<EngineKind>(
+        "engine", EngineKind::md,
+        {{"md", EngineKind::md}, {"ed", EngineKind::ed}, {"lammps", EngineKind::lammps}});
     if (auto seed = top.integer("seed")) {
         if (*seed < 0) throw InputError(fmt::format("seed = {}: must be >= 0", *seed));
         s.seed = static_cast<std::uint64_t>(*seed);
@@ -449,14 +450,35 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         c.output.timeseries = r.boolean("timeseries").value_or(true);
         r.finish({"profile_bins", "profile_phases", "snapshot_interval", "trajectory", "timeseries"});
     }
+    // [lammps]: how engine = "lammps" launches LAMMPS (docs/lammps.md); other engines ignore it.
+    {
+        Reader r = top.sub("lammps");
+        if (const auto ranks = r.integer("ranks")) {
+            if (*ranks < 1)
+                throw InputError("lammps.ranks", std::to_string(*ranks),
+                                 "must be an integer >= 1 (1 = serial, N = mpirun -np N)");
+            c.lammps.ranks = static_cast<std::size_t>(*ranks);
+        }
+        auto command = [&](const char* k, std::string& out) {
+            if (const auto v = r.string(k)) {
+                if (v->find_first_not_of(" \t") == std::string::npos)
+                    throw InputError(std::string("lammps.") + k, "\"" + *v + "\"",
+                                     "must name a program");
+                out = *v;
+            }
+        };
+        command("executable", c.lammps.executable);
+        command("mpirun", c.lammps.mpirun);
+        r.finish({"ranks", "executable", "mpirun"});
+    }
     top.finish({"engine", "seed", "dimension", "particles", "box", "gravity", "drive", "contact",
-                "md", "ed", "run", "output"});
+                "md", "ed", "lammps", "run", "output"});
 
     s.validate();
     for (const auto& e : c.ed.problems(s.contact, c.engine == EngineKind::ed)) throw e;
     // Engine-specific requirements.
     const double tc = s.contact.contact_time;
-    if (c.engine == EngineKind::md) {
+    if (soft_sphere(c.engine)) {
         if (!(tc > 0.0))
             throw InputError("contact.contact_time: required by the MD engine (t_c [s], or give "
                              "stiffness_per_mass and damping)");
@@ -566,6 +588,12 @@ nlohmann::json resolved_json(const RunConfig& c) {
         j["ed"]["tangential_restitution"] = c.ed.tangential_restitution;
         j["ed"]["wall_tangential_restitution"] = c.ed.wall_tangential_restitution_value();
     }
+    // How LAMMPS is launched: only for LAMMPS runs (so the resolved scenario of the other
+    // engines is what it was), and left out of run ids (analysis/run_id.hpp).
+    if (c.engine == EngineKind::lammps)
+        j["lammps"] = {{"ranks", c.lammps.ranks},
+                       {"executable", c.lammps.executable},
+                       {"mpirun", c.lammps.mpirun}};
     j["run"] = {{"transient_cycles", c.run.transient_cycles},
                 {"measure_cycles", c.run.measure_cycles},
                 {"samples_per_cycle", c.run.samples_per_cycle}};

@@ -1,5 +1,6 @@
 #include "vibrobed/runner/run.hpp"
 
+#include "vibrobed/core/dimension.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
@@ -24,7 +25,7 @@ double sample_interval(const RunConfig& c) {
 /// The initial speed bound of md_speed_bound, which only the Hertz time step needs (the
 /// initial state is built for it; the linear law's contact time does not depend on speed).
 double initial_speed_bound_of(const RunConfig& c) {
-    if (c.scenario.contact.model != NormalLaw::hertz || c.engine != EngineKind::md) return 0.0;
+    if (c.scenario.contact.model != NormalLaw::hertz || !soft_sphere(c.engine)) return 0.0;
     return initial_speed_bound(build_initial_state<2>(c.scenario), c.scenario.gravity);
 }
 
@@ -46,7 +47,8 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, RunResult
     out.final_state = engine.snapshot();
 }
 
-/// The observables of summary.json from the measurement (docs/FORMATS.md).
+} // namespace
+
 Observables observables_of(const RunConfig& c, const Measurement& m, const EngineStats& stats,
                            std::size_t beads) {
     const Scenario& s = c.scenario;
@@ -99,8 +101,6 @@ Observables observables_of(const RunConfig& c, const Measurement& m, const Engin
     o.samples = m.samples;
     return o;
 }
-
-} // namespace
 
 SamplingPlan sampling_plan(const RunConfig& c) {
     SamplingPlan p;
@@ -183,7 +183,7 @@ DerivedParameters derived_parameters(const RunConfig& c) {
     d.h_cm0 = resting_com_height(n, nb, s.particles.diameter);
     d.X = dissipation_parameter(n, nb, s.contact.restitution);
     d.sample_interval = sample_interval(c);
-    if (c.engine == EngineKind::md && tc_min) {
+    if (soft_sphere(c.engine) && tc_min) {
         const double dt = md_resolve_timestep(s, c.md, sample_interval(c), v0);
         d.md = MdStepping{.timestep = dt,
                           .timestep_over_contact_time = dt / *tc_min,
@@ -195,6 +195,13 @@ DerivedParameters derived_parameters(const RunConfig& c) {
 
 void preflight(const RunConfig& c) {
     c.scenario.validate();
+    // LAMMPS runs 1D, 2D and 3D beds (src/vibrobed/lammps/); vibrobed's engines 2D for now.
+    if (c.engine == EngineKind::lammps) {
+        with_dimension(c.scenario.dim, [&](auto d) {
+            (void)build_initial_state<decltype(d)::value>(c.scenario);
+        });
+        return;
+    }
     if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
     (void)build_initial_state<2>(c.scenario);
 }
@@ -202,6 +209,10 @@ void preflight(const RunConfig& c) {
 RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
     const auto start = std::chrono::steady_clock::now();
     c.scenario.validate();
+    if (c.engine == EngineKind::lammps)
+        throw InputError("engine", "\"lammps\"",
+                         "LAMMPS runs go through vibrobed_lammps (run_lammps in "
+                         "lammps/lammps_run.hpp; the CLI and sweeps call it), not run_scenario");
     if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
     RunResult out;
     out.derived = derived_parameters(c);

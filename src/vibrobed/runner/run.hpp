@@ -67,6 +67,13 @@ MdOptions resolved_md_options(const RunConfig& config);
 /// Derived parameters of a configuration, without running (vibrobed check).
 DerivedParameters derived_parameters(const RunConfig& config);
 
+/// The observables of summary.json (docs/FORMATS.md) from a measurement of `beads` beads
+/// and the engine's counters: h_cm with errors, Delta h, n_b, h_cm0, X, sigma, energies.
+/// run_scenario uses it, and so does the LAMMPS import (lammps/lammps_import.hpp), so that
+/// both derive every observable in the same way.
+Observables observables_of(const RunConfig& config, const Measurement& measurement,
+                           const EngineStats& stats, std::size_t beads);
+
 /// The summary of a finished run (summary.json, docs/FORMATS.md).
 Summary make_summary(const RunConfig& config, const RunResult& result);
 
