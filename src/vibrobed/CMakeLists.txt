@@ -50,8 +50,15 @@ if(TARGET vibrobed_ed)
 endif()
 vibrobed_warnings(vibrobed_runner)
 
+# LAMMPS as an external engine (docs/lammps.md): export a scenario as an input deck, run
+# the program, import its output. Uses the runner's protocol and observables, no engine.
+add_library(vibrobed_lammps STATIC lammps/lammps_export.cpp lammps/lammps_import.cpp
+                                   lammps/lammps_run.cpp)
+target_link_libraries(vibrobed_lammps PUBLIC vibrobed_runner PRIVATE fmt::fmt)
+vibrobed_warnings(vibrobed_lammps)
+
 add_library(vibrobed INTERFACE)
-target_link_libraries(vibrobed INTERFACE vibrobed_runner)
+target_link_libraries(vibrobed INTERFACE vibrobed_runner vibrobed_lammps)
 
 add_subdirectory(analysis)
 add_subdirectory(paper)
