@@ -2,6 +2,7 @@
 // library. Exit status: 0 ok, 2 bad input (InputError, bad arguments), 3 physics breakdown
 // (SimulationError), 1 anything else.
 #include "analysis_commands.hpp"
+#include "lammps_commands.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
@@ -117,6 +118,7 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const RunConfig c = load(a);
     preflight(c);
     if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
+    if (c.engine == EngineKind::lammps) return run_on_lammps(c, out_dir);
     prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
 
@@ -151,10 +153,12 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
                                  "cycles)\n",
                                  min_blocks_for_error);
     std::cout << fmt::format("A0 omega = {:.4g} m/s, alpha = {:.4g}, X = {:.4g}, sigma = {}, "
-                             "max overlap = {:.3g} d0, {:.1f} s\n",
+                             "max overlap = {} d0, {:.1f} s\n",
                              o.A0_omega, o.alpha, o.X,
                              o.sigma ? fmt::format("{:.3g}", *o.sigma) : std::string("n/a"),
-                             o.max_overlap_over_d, r.wall_seconds);
+                             o.max_overlap_over_d ? fmt::format("{:.3g}", *o.max_overlap_over_d)
+                                                  : std::string("n/a"),
+                             r.wall_seconds);
     std::cout << "results in " << out_dir << '\n';
     return 0;
 }
@@ -195,7 +199,7 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                             {"yscale", linear ? "linear" : "log"},
                             {"series", nlohmann::json::array()}};
     std::size_t n = 0;
-    for (const char* engine : {"md", "ed"}) {
+    for (const char* engine : {"md", "ed", "lammps"}) {
         const std::string cond =
             fmt::format("engine = '{}'{}", engine, where.empty() ? "" : " AND (" + where + ")");
         std::vector<double> xs, ys;
@@ -206,7 +210,10 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
         }
         n += xs.size();
         if (!xs.empty())
-            panel["series"].push_back(figure_series(engine, xs, ys, {}, engine[0] == 'm' ? "o" : "x"));
+            panel["series"].push_back(figure_series(engine, xs, ys, {},
+                                                    engine[0] == 'm'   ? "o"
+                                                    : engine[0] == 'e' ? "x"
+                                                                       : "s"));
     }
     if (n == 0) throw InputError(fmt::format("plot {}: no stored run has both {} and {}{}", dir, x, y,
                                              linear ? "" : " > 0 (log axes)"));
@@ -229,7 +236,7 @@ int main(int argc, char** argv) {
     auto add_common = [](CLI::App* sub, CommonArgs& a) {
         sub->add_option("scenario", a.scenario, "scenario file (TOML)")->required();
         sub->add_option("--engine", a.engine, "override the scenario's engine")
-            ->check(CLI::IsMember({"md", "ed"}));
+            ->check(CLI::IsMember({"md", "ed", "lammps"}));
         sub->add_option("--set", a.sets, "override a key: key.path=value (TOML value)");
     };
     auto* run = app.add_subcommand("run", "run one simulation and write its results");
@@ -265,6 +272,8 @@ int main(int argc, char** argv) {
 
     std::function<int()> analysis_action;
     vibrobed::add_analysis_commands(app, analysis_action);
+    std::function<int()> lammps_action;
+    vibrobed::add_lammps_commands(app, lammps_action);
 
     try {
         app.parse(argc, argv);
@@ -284,6 +293,7 @@ int main(int argc, char** argv) {
         if (*paper) return cmd_paper(paper_figure, paper_options, paper_quiet);
         if (*plot) return cmd_plot(plot_dir, plot_x, plot_y, plot_where, plot_out, plot_linear);
         if (analysis_action) return analysis_action();
+        if (lammps_action) return lammps_action();
     } catch (const vibrobed::InputError& e) {
         std::cerr << "error: " << e.what() << '\n';
         return 2;

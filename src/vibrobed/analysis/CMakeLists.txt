@@ -8,6 +8,6 @@ add_library(vibrobed_analysis STATIC
   run_id.cpp sweep_spec.cpp run_directory.cpp results_store.cpp sweep_runner.cpp
   slurm_script.cpp fit.cpp store_fit.cpp)
 target_link_libraries(vibrobed_analysis
-  PUBLIC vibrobed_runner nlohmann_json::nlohmann_json
+  PUBLIC vibrobed_runner vibrobed_lammps nlohmann_json::nlohmann_json
   PRIVATE SQLite::SQLite3 GSL::gsl tomlplusplus::tomlplusplus fmt::fmt Threads::Threads)
 vibrobed_warnings(vibrobed_analysis)

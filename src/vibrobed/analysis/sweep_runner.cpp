@@ -4,6 +4,7 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/writers.hpp"
+#include "vibrobed/lammps/lammps_run.hpp"
 #include "vibrobed/runner/run.hpp"
 
 #include <atomic>
@@ -34,7 +35,7 @@ std::optional<RunRecord> finished_directory(const std::string& out_dir, const st
     }
 }
 
-RunRecord execute(const PlannedRun& p) {
+RunRecord execute(const PlannedRun& p, const std::string& out_dir) {
     RunRecord r;
     r.run_id = p.run_id;
     r.engine = engine_name(p.config.engine);
@@ -43,6 +44,18 @@ RunRecord execute(const PlannedRun& p) {
     r.params = p.point.params;
     r.point_index = static_cast<std::int64_t>(p.point.index);
     r.started_at = utc_now_iso8601();
+    if (p.config.engine == EngineKind::lammps) {
+        // LAMMPS runs in the run directory's lammps/ (its deck and output stay there).
+        const auto dir = fs::path(run_directory_path(out_dir, p.run_id)) / "lammps";
+        const LammpsImport run = run_lammps(p.config, dir.string());
+        r.finished_at = utc_now_iso8601();
+        r.summary = lammps_summary(run);
+        r.summary.scenario = p.scenario;
+        r.profile_csv = profile_csv(run.result.measurement, p.scenario);
+        if (p.config.output.timeseries)
+            r.timeseries_csv = timeseries_csv(run.result.measurement, p.scenario);
+        return r;
+    }
     const RunResult result = run_scenario(p.config);
     r.finished_at = utc_now_iso8601();
     r.summary = make_summary(p.config, result);
@@ -139,7 +152,7 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             const PlannedRun& p = *todo[k];
             std::string kind, message;
             try {
-                RunRecord r = execute(p);
+                RunRecord r = execute(p, o.out_dir);
                 write_run_directory(o.out_dir, r);
                 const std::lock_guard lock(mutex);
                 if (store) store->insert(r, "pool");

@@ -3,6 +3,7 @@
 #include "vibrobed/analysis/run_id.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/toml_render.hpp"
+#include "vibrobed/lammps/lammps_export.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/runner/run.hpp"
@@ -168,7 +169,7 @@ void check_key(const Context& ctx, const std::string& section, const std::string
                std::size_t line, std::set<std::string>& seen) {
     if (key == "engine")
         ctx.fail(line, fmt::format("[{}] engine: choose engines with the top-level "
-                                   "engines = [\"md\", \"ed\"]",
+                                   "engines = [\"md\", \"ed\", \"lammps\"]",
                                    section));
     if (!seen.insert(key).second)
         ctx.fail(line, fmt::format("[{}] {}: the key is given twice (in [set] and [vary], or "
@@ -260,9 +261,12 @@ SweepSpec parse_sweep(const std::string& text, const std::string& path) {
         if (arr->empty()) ctx.fail(line_of(*e), "engines = []: the list is empty");
         for (const auto& n : *arr) {
             const auto* s = n.as_string();
-            if (!s || (s->get() != "md" && s->get() != "ed"))
-                ctx.fail(line_of(n), fmt::format("engines: {}: must be \"md\" or \"ed\"", render(n)));
-            const EngineKind kind = s->get() == "md" ? EngineKind::md : EngineKind::ed;
+            const auto named = s ? engine_from_name(s->get()) : std::nullopt;
+            if (!named)
+                ctx.fail(line_of(n), fmt::format("engines: {}: must be \"md\", \"ed\" or "
+                                                 "\"lammps\"",
+                                                 render(n)));
+            const EngineKind kind = *named;
             if (std::find(spec.engines.begin(), spec.engines.end(), kind) != spec.engines.end())
                 ctx.fail(line_of(n), fmt::format("engines: \"{}\" is listed twice", s->get()));
             spec.engines.push_back(kind);
@@ -392,6 +396,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
         try {
             r.config = load_scenario_file(spec.base, p.overrides);
             preflight(r.config);
+            if (r.config.engine == EngineKind::lammps) check_lammps_export(r.config);
         } catch (const InputError& e) {
             throw attribute(e.what(), fmt::format("point {} ({})", p.index, describe_point(p)));
         }
