@@ -38,6 +38,7 @@ vibrobed_test(test_md_ed_agreement validation validation/test_md_ed_agreement.cp
 
 add_subdirectory(analysis)
 add_subdirectory(io)
+add_subdirectory(lammps)
 vibrobed_test(test_paper_cli validation regression/test_paper_cli.cpp)
 add_dependencies(test_paper_cli vibrobed_cli)
 

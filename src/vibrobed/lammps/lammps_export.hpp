@@ -122,7 +122,8 @@ void write_lammps_deck(const LammpsDeck& deck, const std::string& dir);
 /// vibrobed's calibrated alpha.
 [[nodiscard]] double lammps_tsuji_alpha(double coefficient);
 /// The coefficient e with lammps_tsuji_alpha(e) = alpha (alpha > 0; alpha is decreasing in
-/// e, which may fall outside [0, 1]), to |relative error| < 1e-14.
+/// e, which may fall outside [0, 1]); lammps_tsuji_alpha of the result is alpha to 1e-14
+/// (the polynomial's own rounding: its terms reach 27).
 [[nodiscard]] double lammps_tsuji_coefficient(double alpha);
 
 } // namespace vibrobed
