@@ -271,7 +271,10 @@ TEST(LammpsExport, PlanPutsEverySampleOnAStepAndThePlateInPhase) {
 }
 
 /// A stateless engine whose snapshot at time t is a deterministic scramble of t: a check of
-/// the import's bookkeeping against the sampler's, independent of any physics.
+/// the import's bookkeeping against the sampler's, independent of any physics. It keeps
+/// every snapshot it hands out, so that the test reduces the very same numbers (a
+/// recomputed snapshot may differ in the last bit where the compiler contracts a
+/// multiply-add differently at another call site, and the scramble amplifies that).
 template <int Dim> class ScrambleEngine {
   public:
     static constexpr int dim = Dim;
@@ -303,12 +306,16 @@ template <int Dim> class ScrambleEngine {
             s.mass.push_back(7850.0 * std::numbers::pi * d * d * d / 6.0);
             s.inertia.push_back(0.4 * s.mass.back() * 0.25 * d * d);
         }
+        taken_.push_back(s);
         return s;
     }
+    /// Every snapshot handed out, in order.
+    [[nodiscard]] const std::vector<Snapshot<Dim>>& taken() const { return taken_; }
 
   private:
     std::size_t n_;
     double t_ = 0.0;
+    mutable std::vector<Snapshot<Dim>> taken_;
 };
 
 template <int Dim> void import_matches_sampler(bool all_phases) {
@@ -348,10 +355,11 @@ template <int Dim> void import_matches_sampler(bool all_phases) {
     const std::int64_t n = p.measure_cycles * p.samples_per_cycle;
     for (std::int64_t k = 0; k <= n; ++k) {
         // The sampler's instants, to the bit.
-        const double t = 3.0 * p.period + (static_cast<double>(k / 4) +
-                                           static_cast<double>(k % 4) / 4.0) * p.period;
-        engine.advance_to(t);
-        const auto s = engine.snapshot();
+        // The sampler's snapshot k (one per sample, none in the transient).
+        ASSERT_EQ(engine.taken().size(), static_cast<std::size_t>(n + 1));
+        const auto& s = engine.taken()[static_cast<std::size_t>(k)];
+        EXPECT_EQ(s.time, sample_time(sp, static_cast<std::size_t>(k / 4),
+                                      static_cast<std::size_t>(k % 4)));
         LammpsSample r;
         r.step = p.sample_step(k);
         r.com_height = com_height(s);

@@ -35,7 +35,7 @@ std::optional<RunRecord> finished_directory(const std::string& out_dir, const st
     }
 }
 
-RunRecord execute(const PlannedRun& p, const std::string& out_dir) {
+RunRecord execute(const PlannedRun& p, const std::string& out_dir, const CancelToken* cancel) {
     RunRecord r;
     r.run_id = p.run_id;
     r.engine = engine_name(p.config.engine);
@@ -47,7 +47,7 @@ RunRecord execute(const PlannedRun& p, const std::string& out_dir) {
     if (p.config.engine == EngineKind::lammps) {
         // LAMMPS runs in the run directory's lammps/ (its deck and output stay there).
         const auto dir = fs::path(run_directory_path(out_dir, p.run_id)) / "lammps";
-        const LammpsImport run = run_lammps(p.config, dir.string());
+        const LammpsImport run = run_lammps(p.config, dir.string(), cancel);
         r.finished_at = utc_now_iso8601();
         r.summary = lammps_summary(run);
         r.summary.scenario = p.scenario;
@@ -56,12 +56,16 @@ RunRecord execute(const PlannedRun& p, const std::string& out_dir) {
             r.timeseries_csv = timeseries_csv(run.result.measurement, p.scenario);
         return r;
     }
-    const RunResult result = run_scenario(p.config);
+    RunCallbacks callbacks;
+    callbacks.cancel = cancel;
+    const RunResult result = run_scenario(p.config, callbacks);
     r.finished_at = utc_now_iso8601();
     r.summary = make_summary(p.config, result);
     r.profile_csv = profile_csv(result.measurement, p.scenario);
     if (p.config.output.timeseries)
         r.timeseries_csv = timeseries_csv(result.measurement, p.scenario);
+    if (const auto* s2 = std::get_if<Snapshot<2>>(&result.final_state))
+        r.final_csv = final_state_csv(*s2);
     return r;
 }
 
@@ -137,6 +141,7 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
     prog.to_run = todo.size();
     const auto start = std::chrono::steady_clock::now();
     std::exception_ptr fatal;
+    bool cancelled = false;
 
     auto finish = [&](bool ok) {
         ok ? ++prog.finished : ++prog.failed;
@@ -152,13 +157,19 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             const PlannedRun& p = *todo[k];
             std::string kind, message;
             try {
-                RunRecord r = execute(p, o.out_dir);
+                RunRecord r = execute(p, o.out_dir, o.cancel);
                 write_run_directory(o.out_dir, r);
                 const std::lock_guard lock(mutex);
                 if (store) store->insert(r, "pool");
                 ++rep.ran;
                 finish(true);
                 continue;
+            } catch (const Cancelled&) {
+                // Stopped on request: the run is not recorded (it reruns next time).
+                const std::lock_guard lock(mutex);
+                cancelled = true;
+                next = todo.size();
+                return;
             } catch (const SimulationError& e) {
                 kind = "simulation";
                 message = e.what();
@@ -192,6 +203,7 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
         for (std::size_t t = 0; t < jobs; ++t) pool.emplace_back(worker);
     }
     if (fatal) std::rethrow_exception(fatal);
+    if (cancelled) throw Cancelled(o.cancel ? o.cancel->reason() : 1);
     return rep;
 }
 

@@ -264,7 +264,11 @@ Measurement lammps_measurement(const LammpsPlan& plan, const std::vector<LammpsS
     const int D = plan.dim;
     const int D_rot = rotational_dof(D);
     Measurement m;
-    const double t0 = static_cast<double>(plan.transient_cycles) * T;
+    // The sampler's instants to the bit (sample_time, one rounding).
+    SamplingPlan timing;
+    timing.period = T;
+    timing.transient_cycles = static_cast<std::size_t>(plan.transient_cycles);
+    timing.samples_per_cycle = static_cast<std::size_t>(S);
     std::vector<double> h0_series, hmean_series;
     double sum_ek = 0.0, sum_ep = 0.0, sum_v2 = 0.0;
     RotationSample sum_rot;
@@ -277,8 +281,8 @@ Measurement lammps_measurement(const LammpsPlan& plan, const std::vector<LammpsS
         const LammpsSample& r = rows[static_cast<std::size_t>(k)];
         const std::int64_t cycle = k / S;
         const std::int64_t j = k % S;
-        const double t = t0 + (static_cast<double>(cycle) +
-                               static_cast<double>(j) / static_cast<double>(S)) * T;
+        const double t = sample_time(timing, static_cast<std::size_t>(cycle),
+                                     static_cast<std::size_t>(j));
         if (j == 0) {
             if (k > 0) {
                 rec.cycle_mean_height = cycle_sum / static_cast<double>(S);
