@@ -1,0 +1,178 @@
+// vibrobed's MD engine against Debian's LAMMPS running the deck vibrobed exports for the same
+// bed (docs/lammps.md; the numbers and the longer runs are in docs/validation.md): the
+// paper's frictionless bed, the same bed with Coulomb friction (gran/hooke/history), and a
+// 3D box bed. Each compares h_cm at phase zero; they agree when
+//
+//     |h_md - h_lammps| <= 3 sqrt(s_md^2 + s_lammps^2) + 0.02 (h_md + h_lammps)/2,
+//
+// s the block-averaged standard errors. The 3 combined errors leave a false alarm in about
+// 1 run in 370 if the errors are right; the 2% (about 0.37 mm here) covers what differs on
+// purpose between the two codes: velocity Verlet (LAMMPS) against Gear-5 (vibrobed) at
+// t_MD = t_c/70, whose restitution differs by up to 0.3% with the phase at which a contact
+// starts (docs/lammps-comparison.md), and a time step shorter by up to 1 part in 10^4 so
+// that a quarter cycle is a whole number of LAMMPS steps. What the tests can catch: walls
+// given the pair's constants (Delta h 22% lower), a factor 2 in a damping rate (epsilon
+// 0.85 instead of 0.92, Delta h about half), the plate out of phase, friction dropped.
+//
+// The runs are short (tens of cycles), so that each LAMMPS test takes a minute or two on a
+// loaded machine: the frictionless 2D and the 3D beds run on 2 MPI ranks (the export's
+// round trip through mpirun) for 40 measured cycles, because on a shared 2-core machine two
+// ranks of a 50-bead bed spend most of a step waiting for each other (about 10x slower
+// than serial under load); the frictional bed runs serially for 160.
+#include "vibrobed/core/dimension.hpp"
+#include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/lammps/lammps_run.hpp"
+#include "vibrobed/md/md_engine.hpp"
+#include "vibrobed/observe/sampler.hpp"
+#include "vibrobed/runner/run.hpp"
+#include "vibrobed/scenario/initial_state.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <string>
+#include <unistd.h>
+
+namespace vibrobed {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The paper's Fig. 5 bed (examples/fig5_n50_f40_alpha10.toml) with a short protocol.
+const char* kPaperBed = R"(
+seed = 1
+[particles]
+count = 50
+diameter = 1.0e-3
+initial = "lattice"
+[box]
+width = 13.0e-3
+sides = "walls"
+[drive]
+frequency = 40.0
+acceleration = 10.0
+[contact]
+restitution = 0.92
+wall_restitution = 0.96
+contact_time = 7.0e-5
+[md]
+timestep = 1.0e-6
+[run]
+transient_cycles = 20
+measure_cycles = 160
+)";
+
+/// A 3D box bed with the paper's bead, drive and contact: a 6 d0 x 6 d0 floor with walls,
+/// N = 70 = 2.03 n_b (n_b = (L - d0/2)(L - (1 - sqrt(3)/4) d0)/(sqrt(3) d0^2/2) = 34.5),
+/// X = (N/n_b)(1 - epsilon) = 0.16.
+const char* kBoxBed3D = R"(
+seed = 1
+dimension = 3
+[particles]
+count = 70
+diameter = 1.0e-3
+initial = "lattice"
+[box]
+width = 6.0e-3
+depth = 6.0e-3
+sides = "walls"
+[drive]
+frequency = 40.0
+acceleration = 10.0
+[contact]
+restitution = 0.92
+wall_restitution = 0.96
+contact_time = 7.0e-5
+[md]
+timestep = 1.0e-6
+[run]
+transient_cycles = 20
+measure_cycles = 120
+)";
+
+/// vibrobed's MD engine on the configuration, in any dimension, through the sampler (the
+/// runner's own run_scenario does the same in 2D).
+Measurement vibrobed_md(const RunConfig& c) {
+    Measurement m;
+    with_dimension(c.scenario.dim, [&](auto dc) {
+        constexpr int Dim = decltype(dc)::value;
+        const auto init = build_initial_state<Dim>(c.scenario);
+        MdEngine<Dim> engine(c.scenario, resolved_md_options(c), init);
+        m = sample(engine, sampling_plan(c), [](const auto&, std::size_t) {}, [](double) {});
+    });
+    return m;
+}
+
+/// A work directory of this test process.
+fs::path work_dir(const std::string& name) {
+    return fs::temp_directory_path() /
+           fmt::format("vibrobed_lammps_{}_{}", name, static_cast<long>(::getpid()));
+}
+
+struct Compared {
+    BlockEstimate md, lammps;
+};
+
+/// Runs the bed in both codes (LAMMPS with `ranks` MPI ranks) and checks the agreement.
+Compared compare(const std::string& name, const char* text,
+                 const std::vector<std::string>& sets, std::size_t ranks) {
+    std::vector<std::string> md_sets = sets, lammps_sets = sets;
+    md_sets.push_back("engine=\"md\"");
+    lammps_sets.push_back("engine=\"lammps\"");
+    lammps_sets.push_back(fmt::format("lammps.ranks={}", ranks));
+    // Idle ranks yield the core instead of polling (Open MPI's default is to spin, which on
+    // a loaded machine keeps the rank that has work from running).
+    lammps_sets.push_back("lammps.mpirun=\"mpirun --mca mpi_yield_when_idle 1\"");
+    const RunConfig md = parse_scenario(text, ".", md_sets);
+    const RunConfig lmp = parse_scenario(text, ".", lammps_sets);
+    const fs::path dir = work_dir(name);
+    fs::remove_all(dir);
+    const LammpsImport run = run_lammps(lmp, dir.string());
+    EXPECT_EQ(run.log.ranks, static_cast<double>(ranks));
+    const Measurement a = vibrobed_md(md);
+    const Measurement& b = run.result.measurement;
+    EXPECT_EQ(a.samples, b.samples);
+    EXPECT_EQ(a.cycles.size(), b.cycles.size());
+    Compared out{a.com_height_phase0, b.com_height_phase0};
+    EXPECT_TRUE(out.md.error && out.lammps.error) << name << ": too few cycles for errors";
+    if (!out.md.error || !out.lammps.error) return out;
+    const double se = std::hypot(*out.md.error, *out.lammps.error);
+    const double tolerance = 3.0 * se + 0.02 * 0.5 * (out.md.mean + out.lammps.mean);
+    EXPECT_LE(std::abs(out.md.mean - out.lammps.mean), tolerance)
+        << name << ": h_cm at phase zero, vibrobed " << out.md.mean << " +- " << *out.md.error
+        << " m, LAMMPS " << out.lammps.mean << " +- " << *out.lammps.error << " m";
+    // For docs/validation.md (ctest -V shows it).
+    std::cout << fmt::format("{}: h_cm(phase 0) vibrobed MD {:.4e} +- {:.1e} m, LAMMPS ({} "
+                             "rank{}) {:.4e} +- {:.1e} m, difference {:.2f} combined errors, "
+                             "tolerance {:.2e} m\n",
+                             name, out.md.mean, *out.md.error, ranks, ranks == 1 ? "" : "s",
+                             out.lammps.mean, *out.lammps.error,
+                             (out.md.mean - out.lammps.mean) / se, tolerance);
+    fs::remove_all(dir);
+    return out;
+}
+
+TEST(LammpsVsMd, PaperBedFrictionless2DOnTwoRanks) {
+    // 10 + 40 cycles: two ranks cost about 10x serial on a loaded 2-core machine.
+    (void)compare("paper2d", kPaperBed, {"run.transient_cycles=10", "run.measure_cycles=40"}, 2);
+}
+
+TEST(LammpsVsMd, PaperBedWithFrictionIsGranHookeHistory) {
+    // mu = 0.5 for pairs, walls and plate; k_t = 2/7 k_n; gamma_t = 0; I = 2/5 m r^2.
+    const Compared c = compare("friction2d", kPaperBed,
+                               {"contact.friction=0.5", "contact.tangential_stiffness_ratio=0.2857142857142857",
+                                "particles.inertia_factor=0.4"},
+                               1);
+    // Friction matters on this bed: it halves h_cm(phase 0), 18.8 mm without friction and
+    // 9.4 mm with (docs/validation.md), so a dropped tangential force fails here.
+    EXPECT_LT(c.md.mean, 0.015);
+    EXPECT_LT(c.lammps.mean, 0.015);
+}
+
+TEST(LammpsVsMd, BoxBed3DOnTwoRanks) {
+    (void)compare("box3d", kBoxBed3D, {"run.transient_cycles=10", "run.measure_cycles=40"}, 2);
+}
+
+} // namespace
+} // namespace vibrobed
