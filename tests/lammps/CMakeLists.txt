@@ -10,6 +10,8 @@ find_program(VIBROBED_MPIRUN mpirun)
 if(VIBROBED_LMP AND VIBROBED_MPIRUN)
   add_executable(test_lammps_vs_md test_lammps_vs_md.cpp)
   target_link_libraries(test_lammps_vs_md PRIVATE vibrobed GTest::gtest_main fmt::fmt)
+  target_compile_definitions(test_lammps_vs_md PRIVATE VIBROBED_CLI="$<TARGET_FILE:vibrobed_cli>")
+  add_dependencies(test_lammps_vs_md vibrobed_cli)
   vibrobed_warnings(test_lammps_vs_md)
   gtest_discover_tests(test_lammps_vs_md PROPERTIES LABELS "lammps;validation" TIMEOUT 900
                        DISCOVERY_TIMEOUT 60)

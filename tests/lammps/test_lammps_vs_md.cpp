@@ -27,11 +27,17 @@
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <string>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace vibrobed {
@@ -172,6 +178,81 @@ TEST(LammpsVsMd, PaperBedWithFrictionIsGranHookeHistory) {
 
 TEST(LammpsVsMd, BoxBed3DOnTwoRanks) {
     (void)compare("box3d", kBoxBed3D, {"run.transient_cycles=10", "run.measure_cycles=40"}, 2);
+}
+
+/// Runs a shell command line; returns its exit status.
+int shell(const std::string& command) {
+    const int rc = std::system(command.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return nlohmann::json::parse(text.str());
+}
+
+TEST(LammpsCli, ExportRunImportAndSweepWithBothEngines) {
+    const fs::path dir = work_dir("cli");
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string cli = VIBROBED_CLI;
+    {
+        std::ofstream f(dir / "bed.toml");
+        f << "engine = \"md\"\n" << kPaperBed;
+    }
+    // export, LAMMPS by hand (serial), import.
+    ASSERT_EQ(shell(fmt::format("{} export lammps {} --out {} --set run.transient_cycles=1 "
+                                "--set run.measure_cycles=8 > {} 2>&1",
+                                cli, (dir / "bed.toml").string(), (dir / "deck").string(),
+                                (dir / "export.txt").string())),
+              0);
+    ASSERT_TRUE(fs::exists(dir / "deck" / "in.lammps"));
+    ASSERT_EQ(shell(fmt::format("cd {} && OMP_NUM_THREADS=1 lmp -in in.lammps -log log.lammps "
+                                "-screen none -nocite",
+                                (dir / "deck").string())),
+              0);
+    ASSERT_EQ(shell(fmt::format("{} import lammps {} --out {} > {} 2>&1", cli,
+                                (dir / "deck").string(), (dir / "imported").string(),
+                                (dir / "import.txt").string())),
+              0);
+    const auto summary = read_json(dir / "imported" / "summary.json");
+    EXPECT_EQ(summary.at("engine"), "lammps");
+    const auto& o = summary;
+    // What LAMMPS does not report is null; h_cm is there.
+    EXPECT_TRUE(o.at("sigma").is_null());
+    EXPECT_TRUE(o.at("t_ev").is_null());
+    EXPECT_TRUE(o.at("max_overlap_over_d").is_null());
+    EXPECT_GT(o.at("h_cm_phase0").get<double>(), 1.8e-3);
+    EXPECT_TRUE(fs::exists(dir / "imported" / "profile.csv"));
+    EXPECT_TRUE(fs::exists(dir / "imported" / "timeseries.csv"));
+    EXPECT_TRUE(fs::exists(dir / "imported" / "final.csv"));
+    // Importing an export whose run has not happened fails with exit 2, naming the file.
+    ASSERT_EQ(shell(fmt::format("{} export lammps {} --out {} > /dev/null 2>&1", cli,
+                                (dir / "bed.toml").string(), (dir / "unrun").string())),
+              0);
+    EXPECT_EQ(shell(fmt::format("{} import lammps {} > /dev/null 2>&1", cli,
+                                (dir / "unrun").string())),
+              2);
+
+    // A sweep of one point on both engines: both runs are stored with their engine.
+    {
+        std::ofstream f(dir / "sweep.toml");
+        f << "base = \"bed.toml\"\nengines = [\"md\", \"lammps\"]\n[set]\n"
+             "\"run.transient_cycles\" = 1\n\"run.measure_cycles\" = 8\n[vary]\n"
+             "\"drive.acceleration\" = [10.0]\n";
+    }
+    ASSERT_EQ(shell(fmt::format("{} sweep {} --out {} --jobs 1 --quiet > {} 2>&1", cli,
+                                (dir / "sweep.toml").string(), (dir / "sweep").string(),
+                                (dir / "sweep.txt").string())),
+              0);
+    std::vector<std::string> engines;
+    for (const auto& e : fs::directory_iterator(dir / "sweep" / "runs"))
+        engines.push_back(read_json(e.path() / "summary.json").at("engine"));
+    std::sort(engines.begin(), engines.end());
+    EXPECT_EQ(engines, (std::vector<std::string>{"lammps", "md"}));
+    fs::remove_all(dir);
 }
 
 } // namespace

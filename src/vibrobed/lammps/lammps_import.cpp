@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <variant>
 #include <sstream>
 
 namespace vibrobed {
@@ -487,6 +488,9 @@ void write_lammps_results(const LammpsImport& run, const std::string& out_dir) {
     if (run.config.output.timeseries)
         write_file_atomic((d / "timeseries.csv").string(),
                           timeseries_csv(run.result.measurement, run.scenario));
+    // final.csv as `vibrobed run` writes it (2D, the state CSV's dimension today).
+    if (const auto* final2 = std::get_if<Snapshot<2>>(&run.result.final_state))
+        write_file_atomic((d / "final.csv").string(), final_state_csv(*final2));
     write_file_atomic((d / "summary.json").string(),
                       summary_to_json(lammps_summary(run)).dump(2) + "\n");
 }
