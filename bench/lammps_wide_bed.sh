@@ -7,14 +7,15 @@
 # the median per code in ns per particle-step and the ratios of the medians.
 #
 #   bench/lammps_wide_bed.sh [--vibrobed PATH] [--beads N] [--cycles C] [--rounds R]
-#                            [--lmp PATH] [--mpirun "mpirun ..."] [--keep DIR]
+#                            [--friction MU] [--lmp PATH] [--mpirun "mpirun ..."] [--keep DIR]
 #
 # The bed: N beads of d0 = 1 mm in 4 resting layers (L = (N/4 + 1/2) d0 between walls), the
 # paper's f = 40 Hz, alpha = 10, epsilon = 0.92, epsilon_w = 0.96, t_c = 7e-5 s, t_MD = 1e-6 s
 # (25008 steps per cycle), starting from the lattice: the first cycle and a half, while the
 # plate throws the bed up (docs/performance.md). Defaults: N = 5000, 1 transient + 1
-# measured cycle, 3 rounds. Times are of whole runs (start-up and output included; small
-# against a cycle of a 5000-bead bed), taken with /usr/bin/time.
+# measured cycle, 3 rounds. --friction MU > 0 gives pairs, walls and plate Coulomb friction
+# (k_t = 2/7 k_n, gamma_t = 0; LAMMPS gran/hooke/history). Times are of whole runs (start-up
+# and output included; small against a cycle of a 5000-bead bed), taken with /usr/bin/time.
 set -euo pipefail
 
 vibrobed=build/apps/vibrobed/vibrobed
@@ -24,6 +25,7 @@ rounds=3
 lmp=lmp
 mpirun="mpirun --mca mpi_yield_when_idle 1"
 keep=""
+friction=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --vibrobed) vibrobed=$2; shift 2 ;;
@@ -33,7 +35,8 @@ while [ $# -gt 0 ]; do
     --lmp) lmp=$2; shift 2 ;;
     --mpirun) mpirun=$2; shift 2 ;;
     --keep) keep=$2; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --friction) friction=$2; shift 2 ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -67,6 +70,7 @@ acceleration = 10.0
 restitution = 0.92
 wall_restitution = 0.96
 contact_time = 7.0e-5
+$( [ "$friction" != 0 ] && printf 'friction = %s\ntangential_stiffness_ratio = 0.2857142857142857\n' "$friction")
 [md]
 timestep = 1.0e-6
 [run]
@@ -113,7 +117,7 @@ run_lammps() { # ranks
 
 codes=("vibrobed_1" "lammps_1" "lammps_2")
 [ -n "$threads_option" ] && codes+=("vibrobed_2")
-echo "wide bed: N = $beads, L = $width m, $((2 * cycles)) cycles: vibrobed $vsteps steps, LAMMPS $steps steps; $rounds rounds"
+echo "wide bed: N = $beads, friction $friction, L = $width m, $((2 * cycles)) cycles: vibrobed $vsteps steps, LAMMPS $steps steps; $rounds rounds"
 [ -z "$threads_option" ] && echo "(this vibrobed has no --threads: vibrobed runs on 1 core)"
 for r in $(seq 1 "$rounds"); do
   for c in "${codes[@]}"; do
