@@ -47,8 +47,11 @@ if [ "$(id -u)" -eq 0 ]; then
 fi
 export OMP_NUM_THREADS=1
 
-work=$(mktemp -d "${TMPDIR:-/tmp}/vibrobed-wide-bed.XXXXXX")
-[ -n "$keep" ] && { mkdir -p "$keep"; work=$(realpath "$keep"); }
+if [ -n "$keep" ]; then
+  mkdir -p "$keep"; work=$(realpath "$keep")
+else
+  work=$(mktemp -d "${TMPDIR:-/tmp}/vibrobed-wide-bed.XXXXXX")
+fi
 trap '[ -z "$keep" ] && rm -rf "$work"' EXIT
 
 width=$(awk -v n="$beads" 'BEGIN { printf "%.6e", (n / 4 + 0.5) * 1e-3 }')
