@@ -49,6 +49,7 @@ target_link_libraries(test_column_eq4 PRIVATE vibrobed_analysis fmt::fmt)
 
 add_subdirectory(analysis)
 add_subdirectory(io)
+add_subdirectory(lammps)
 vibrobed_test(test_paper_cli validation regression/test_paper_cli.cpp)
 add_dependencies(test_paper_cli vibrobed_cli)
 vibrobed_test(test_study_cli validation regression/test_study_cli.cpp)

@@ -48,13 +48,13 @@ template <int D> ParticleState<D> initial_state_of(const RunConfig& c) {
 /// contact time does not depend on speed).
 template <int D>
 double initial_speed_bound_of(const RunConfig& c, const ParticleState<D>& init) {
-    if (c.scenario.contact.model != NormalLaw::hertz || c.engine != EngineKind::md) return 0.0;
+    if (c.scenario.contact.model != NormalLaw::hertz || !soft_sphere(c.engine)) return 0.0;
     return initial_speed_bound(init, c.scenario.gravity);
 }
 
 /// The same, building the initial state in the scenario's dimension (only for Hertz).
 double initial_speed_bound_of(const RunConfig& c) {
-    if (c.scenario.contact.model != NormalLaw::hertz || c.engine != EngineKind::md) return 0.0;
+    if (c.scenario.contact.model != NormalLaw::hertz || !soft_sphere(c.engine)) return 0.0;
     return in_dimension(c, [&](auto d) {
         return initial_speed_bound(initial_state_of<decltype(d)::value>(c), c.scenario.gravity);
     });
@@ -99,7 +99,8 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, RunResult
     out.final_state = engine.snapshot();
 }
 
-/// The observables of summary.json from the measurement (docs/FORMATS.md).
+} // namespace
+
 Observables observables_of(const RunConfig& c, const Measurement& m, const EngineStats& stats,
                            std::size_t beads) {
     const Scenario& s = c.scenario;
@@ -156,8 +157,6 @@ Observables observables_of(const RunConfig& c, const Measurement& m, const Engin
     o.samples = m.samples;
     return o;
 }
-
-} // namespace
 
 SamplingPlan sampling_plan(const RunConfig& c) {
     SamplingPlan p;
@@ -242,7 +241,7 @@ DerivedParameters derived_parameters(const RunConfig& c) {
     d.h_cm0 = resting_height_of(s, n);
     d.X = dissipation_parameter(n, nb, s.contact.restitution);
     d.sample_interval = sample_interval(c);
-    if (c.engine == EngineKind::md && tc_min) {
+    if (soft_sphere(c.engine) && tc_min) {
         const double dt = md_resolve_timestep(s, c.md, sample_interval(c), v0);
         d.md = MdStepping{.timestep = dt,
                           .timestep_over_contact_time = dt / *tc_min,
@@ -269,6 +268,10 @@ namespace {
 /// run_scenario in D dimensions.
 template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
     const auto start = std::chrono::steady_clock::now();
+    if (c.engine == EngineKind::lammps)
+        throw InputError("engine", "\"lammps\"",
+                         "LAMMPS runs go through vibrobed_lammps (run_lammps in "
+                         "lammps/lammps_run.hpp; the CLI and sweeps call it), not run_scenario");
     RunResult out;
     out.derived = derived_parameters(c);
     const auto init = initial_state_of<D>(c);
