@@ -20,9 +20,11 @@ add_library(vibrobed_contact STATIC contact/spring_dashpot.cpp contact/hertz.cpp
 target_link_libraries(vibrobed_contact PUBLIC vibrobed_scenario PRIVATE fmt::fmt)
 vibrobed_warnings(vibrobed_contact)
 
-add_library(vibrobed_md STATIC md/md_engine.cpp)
+# Threads in the MD engine: OpenMP from GCC (libgomp, part of the compiler's packages).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+add_library(vibrobed_md STATIC md/md_engine.cpp md/cell_list.cpp)
 target_link_libraries(vibrobed_md PUBLIC vibrobed_contact vibrobed_scenario vibrobed_observe
-                                  PRIVATE fmt::fmt)
+                                  PRIVATE fmt::fmt OpenMP::OpenMP_CXX)
 vibrobed_warnings(vibrobed_md)
 # sqrt without the errno branch; no result changes.
 target_compile_options(vibrobed_md PRIVATE -fno-math-errno)

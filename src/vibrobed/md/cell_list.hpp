@@ -1,20 +1,46 @@
 #pragma once
 // CellList: finds all pairs closer than (d_i + d_j)/2 + skin in O(N), for the Verlet
-// neighbour list of the MD engine. Periodic axes wrap (core/periodic_domain.hpp); open axes
-// use the particles' bounding box, so a bead flying far above the bed costs empty cells,
-// never missed pairs. Cell counts are computed in floating point and capped before any
-// conversion to an integer, so no position, however far away, can produce an out-of-range
-// cell index (positions must be finite: the engine checks).
+// neighbour list of the MD engine, and sorts beads into the order of its cells (the engine
+// keeps beads in that order so that neighbours are neighbours in memory). Periodic axes wrap
+// (core/periodic_domain.hpp); open axes use the particles' bounding box, so a bead flying far
+// above the bed costs empty cells, never missed pairs. Cell counts are computed in floating
+// point and capped before any conversion to an integer, so no position, however far away,
+// can produce an out-of-range cell index (positions must be finite: the engine checks).
+//
+// The list is a half list in compressed rows: bead i's partners j > i, in increasing j, are
+// partner[start[i] .. start[i+1]), and image[q] codes the periodic image of pair q
+// (image_shifts). The search runs on several threads; its result does not depend on their
+// number.
 #include "vibrobed/core/periodic_domain.hpp"
 #include "vibrobed/core/vec.hpp"
 
-#include <algorithm>
 #include <array>
-#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace vibrobed {
+
+/// Number of periodic image codes in Dim dimensions (3^Dim).
+template <int Dim> inline constexpr int image_codes = Dim == 1 ? 3 : Dim == 2 ? 9 : 27;
+
+/// The translation [m] of each image code: code = sum_k c_k 3^k with c_k = 0 (no shift),
+/// 1 (+period_k) or 2 (-period_k). Code 0 is no shift. r_i - r_j + shift[code] is the
+/// separation of a pair.
+template <int Dim>
+[[nodiscard]] std::array<Vec<Dim>, image_codes<Dim>> image_shifts(const PeriodicDomain<Dim>& dom) {
+    std::array<Vec<Dim>, image_codes<Dim>> out{};
+    for (int code = 0; code < image_codes<Dim>; ++code) {
+        int rest = code;
+        for (int k = 0; k < Dim; ++k) {
+            const int c = rest % 3;
+            rest /= 3;
+            out[static_cast<std::size_t>(code)][k] =
+                c == 0 ? 0.0 : (c == 1 ? dom.period[k] : -dom.period[k]);
+        }
+    }
+    return out;
+}
 
 /// A neighbour pair i < j; r_i - r_j + shift is the separation to use (the periodic image
 /// fixed at build time, valid while every bead moves less than half a period).
@@ -26,106 +52,50 @@ template <int Dim> struct NeighbourPair {
 
 template <int Dim> class CellList {
   public:
-    /// Appends to out every pair (i<j) with |r_i - r_j| < (d_i + d_j)/2 + skin, sorted by
-    /// (i, j). Positions must be finite, and within [0, period) along periodic axes.
+    /// Fills the rows (start has n + 1 entries) with every pair i < j of the n beads at flat
+    /// positions pos (bead i's coordinates at pos[i * Dim + k]) with |r_i - r_j + shift| <
+    /// (d_i + d_j)/2 + skin, the shift being the minimum image. Positions must be finite, and
+    /// within [0, period) along periodic axes. threads: how many to use (>= 1).
+    void find_rows(const double* pos, std::size_t n, const double* diameter, double skin,
+                   const PeriodicDomain<Dim>& dom, std::size_t threads,
+                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& partner,
+                   std::vector<std::uint8_t>& image);
+
+    /// The permutation that sorts the beads by the cell of this grid (reach = d_max + skin)
+    /// they lie in, the longest axis (most cells) varying slowest and, among equals, the
+    /// vertical axis fastest; within a cell by index. order[k] is the bead placed at k. In a
+    /// wide bed the beads then come in columns, and a bead's neighbours lie within the next
+    /// two columns of cells in memory.
+    void cell_order(const double* pos, std::size_t n, double reach,
+                    const PeriodicDomain<Dim>& dom, std::vector<std::uint32_t>& order);
+
+    /// All pairs as a list sorted by (i, j) (find_rows in another form, for tests and tools).
     void find_pairs(const std::vector<Vec<Dim>>& r, const std::vector<double>& diameter,
                     double skin, const PeriodicDomain<Dim>& dom,
-                    std::vector<NeighbourPair<Dim>>& out) {
-        out.clear();
-        const std::size_t n = r.size();
-        if (n < 2) return;
-        const double dmax = *std::max_element(diameter.begin(), diameter.end());
-        const double reach = dmax + skin;
-        // Extent and cell count per axis, in double until capped.
-        std::array<double, Dim> lo{}, size{}, count{};
-        double ncell = 1.0;
-        for (int k = 0; k < Dim; ++k) {
-            if (dom.periodic[k]) {
-                lo[k] = 0.0;
-                count[k] = std::max(1.0, std::floor(dom.period[k] / reach));
-                size[k] = dom.period[k] / count[k];
-            } else {
-                double mn = r[0][k], mx = r[0][k];
-                for (const auto& p : r) {
-                    mn = std::min(mn, p[k]);
-                    mx = std::max(mx, p[k]);
-                }
-                lo[k] = mn;
-                count[k] = std::floor((mx - mn) / reach) + 1.0;
-                size[k] = reach;
-            }
-            ncell *= count[k];
-        }
-        // Cap the cell count (a few beads far from the rest): coarsen the largest open axis.
-        const double cap = static_cast<double>(std::max<std::size_t>(1024, 8 * n));
-        while (ncell > cap) {
-            int kk = -1;
-            for (int k = 0; k < Dim; ++k)
-                if (!dom.periodic[k] && count[k] > 1.0 && (kk < 0 || count[k] > count[kk])) kk = k;
-            if (kk < 0) break;
-            ncell /= count[kk];
-            count[kk] = std::ceil(0.5 * count[kk]);
-            size[kk] *= 2.0;
-            ncell *= count[kk];
-        }
-        std::array<int, Dim> nc{};
-        std::size_t cells = 1;
-        for (int k = 0; k < Dim; ++k) {
-            nc[k] = static_cast<int>(count[k]);
-            cells *= static_cast<std::size_t>(nc[k]);
-        }
-        // Counting sort of particles into cells.
-        coords_.resize(n);
-        cell_of_.resize(n);
-        head_.assign(cells + 1, 0);
-        for (std::size_t i = 0; i < n; ++i) {
-            std::size_t f = 0;
-            for (int k = Dim - 1; k >= 0; --k) {
-                const double u = std::floor((r[i][k] - lo[k]) / size[k]);
-                const int c = static_cast<int>(std::clamp(u, 0.0, count[k] - 1.0));
-                coords_[i][k] = c;
-                f = f * static_cast<std::size_t>(nc[k]) + static_cast<std::size_t>(c);
-            }
-            cell_of_[i] = static_cast<std::uint32_t>(f);
-            ++head_[f + 1];
-        }
-        for (std::size_t c = 0; c < cells; ++c) head_[c + 1] += head_[c];
-        members_.resize(n);
-        fill_ = head_;
-        for (std::size_t i = 0; i < n; ++i)
-            members_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
-
-        std::vector<NeighbourPair<Dim>>& mine = scratch_;
-        for (std::size_t i = 0; i < n; ++i) {
-            mine.clear();
-            dom.for_each_neighbour_cell(coords_[i], nc, [&](const std::array<int, Dim>& cc,
-                                                            const Vec<Dim>&) {
-                std::size_t g = 0;
-                for (int k = Dim - 1; k >= 0; --k)
-                    g = g * static_cast<std::size_t>(nc[k]) + static_cast<std::size_t>(cc[k]);
-                for (std::size_t m = head_[g]; m < head_[g + 1]; ++m) {
-                    const std::uint32_t j = members_[m];
-                    if (j <= i) continue;
-                    const Vec<Dim> dr0 = r[i] - r[j];
-                    const Vec<Dim> shift = dom.image_shift(dr0);
-                    const Vec<Dim> dr = dr0 + shift;
-                    const double cut = 0.5 * (diameter[i] + diameter[j]) + skin;
-                    if (norm2(dr) < cut * cut)
-                        mine.push_back({static_cast<std::uint32_t>(i), j, shift});
-                }
-            });
-            std::sort(mine.begin(), mine.end(),
-                      [](const auto& a, const auto& b) { return a.j < b.j; });
-            out.insert(out.end(), mine.begin(), mine.end());
-        }
-    }
+                    std::vector<NeighbourPair<Dim>>& out);
 
   private:
-    std::vector<std::array<int, Dim>> coords_;
+    /// The grid for positions pos with cells at least `reach` wide.
+    void make_grid(const double* pos, std::size_t n, double reach, const PeriodicDomain<Dim>& dom);
+    [[nodiscard]] std::array<int, Dim> coords_of(const double* x) const;
+
+    std::array<double, Dim> lo_{}, size_{}, count_{};
+    std::array<int, Dim> nc_{};
+    std::size_t cells_ = 0;
     std::vector<std::uint32_t> cell_of_;
-    std::vector<std::size_t> head_, fill_;
+    std::vector<std::uint32_t> head_, fill_;
     std::vector<std::uint32_t> members_;
-    std::vector<NeighbourPair<Dim>> scratch_;
+    /// Per block of beads: the rows found (partners, codes) and the row lengths.
+    struct Block {
+        std::vector<std::uint32_t> partner;
+        std::vector<std::uint8_t> image;
+        std::vector<std::uint32_t> length;
+    };
+    std::vector<Block> blocks_;
 };
+
+extern template class CellList<1>;
+extern template class CellList<2>;
+extern template class CellList<3>;
 
 } // namespace vibrobed

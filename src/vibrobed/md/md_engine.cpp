@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
+#include <omp.h>
 
 namespace vibrobed {
 
@@ -35,13 +36,26 @@ namespace {
 
 constexpr std::uint64_t kCancelCheckSteps = 256;
 
-template <int Dim> constexpr int S = spin_components<Dim>;
-
 /// Positions farther than this from the origin [m] mean a bead has left any physical
 /// container; they are refused before they reach the neighbour search.
 constexpr double kPositionLimit = 1e12;
 
 } // namespace
+
+// Threads. Range t of the storage order, [B_t, B_t+1), belongs to thread t; its pairs are the
+// rows of its beads (partners j > i). A bead's sum is complete once every row touching it has
+// been evaluated, and its position is read only by those rows. Where every such row is in
+// the bead's own range (nearly all beads, since beads are kept in cell order), one sweep in
+// storage order evaluates a block of rows, adds the walls and at once integrates the block's
+// beads: the integrator's arrays are touched once per step, while they are in the cache, and
+// contributions are added in pair order as they come, exactly as a single thread adds them.
+// A bead touched by rows of another range is deferred: every pair touching it keeps its
+// result in a slot, its walls are kept per face, and after a barrier its thread adds them in
+// pair order (then face order) and integrates it. The contact energy is added per block of
+// md_energy_block beads (its rows, then its walls), the block sums in block order; maxima
+// and counts need no order. The number of threads only moves the B_t, never an order.
+// Every contribution is added with mul_add, so that no compiler contraction can make the
+// gathered sums differ from those added as they come.
 
 template <int Dim>
 MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
@@ -60,6 +74,8 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
     p.dt = options.timestep;
     if (!(p.dt > 0.0)) throw std::invalid_argument("MdEngine: options.timestep must be > 0");
     const std::size_t n = p.n;
+    if (n >= (std::size_t{1} << 31))
+        throw std::invalid_argument("MdEngine: at most 2^31 - 1 beads");
     p.diameter = init.diameter;
     p.mass = init.mass;
     p.radius.resize(n);
@@ -81,19 +97,31 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
                                         : scenario.box.periodic_sides();
         p.domain.period[k] = vertical ? scenario.box.height : scenario.box.width;
     }
+    shifts_ = image_shifts(p.domain);
     p.skin = options.skin > 0.0 ? options.skin : 0.5 * scenario.particles.diameter;
     p.rebuild_threshold = 0.5 * p.skin / std::sqrt(static_cast<double>(Dim));
     const double w = scenario.drive.angular_frequency();
     p.rot_sin = std::sin(w * p.dt);
     p.rot_cos = std::cos(w * p.dt);
     p.integrate_spin = p.contact.frictional && Dim > 1;
+    threads_ = options.threads > 0 ? options.threads
+                                   : static_cast<std::size_t>(std::max(1, omp_get_num_procs()));
 
     if (restored.r[0].size() == n * Dim) {
         state_ = std::move(restored);
+        if (state_.order.size() != n) {
+            state_.order.resize(n);
+            for (std::size_t k = 0; k < n; ++k) state_.order[k] = static_cast<std::uint32_t>(k);
+        }
+        make_beads();
+        make_partition();
         return;
     }
     // A fresh state from the initial positions, velocities and spins.
     MdState<Dim>& st = state_;
+    st.order.resize(n);
+    for (std::size_t k = 0; k < n; ++k) st.order[k] = static_cast<std::uint32_t>(k);
+    make_beads();
     const std::size_t nd = n * Dim;
     const bool gear = options.integrator == Integrator::gear5;
     for (auto& a : st.r) a.assign(nd, 0.0);
@@ -103,7 +131,7 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
             st.r[0][i * Dim + k] = init.position[i][k];
             st.r[1][i * Dim + k] = init.velocity[i][k] * (gear ? p.dt : 1.0);
         }
-    const std::size_t ns = n * S<Dim>;
+    const std::size_t ns = n * S;
     const bool spins_given = init.spin.size() == n;
     if (p.integrate_spin) {
         for (auto& a : st.w) a.assign(ns, 0.0);
@@ -113,9 +141,8 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
     }
     if (spins_given)
         for (std::size_t i = 0; i < n; ++i)
-            for (int c = 0; c < S<Dim>; ++c)
-                st.w[0][i * S<Dim> + c] =
-                    init.spin[i][c] * (p.integrate_spin && gear ? p.dt : 1.0);
+            for (int c = 0; c < S; ++c)
+                st.w[0][i * S + c] = init.spin[i][c] * (p.integrate_spin && gear ? p.dt : 1.0);
     st.wall_contact.assign(n, 0);
     if (p.contact.frictional) st.wall_spring.assign(n * md_wall_faces<Dim>, Vec<Dim>{});
     build_neighbours();
@@ -125,8 +152,9 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
     plate_at_step(0, zp, vp);
     std::visit(
         [&](const auto& law) {
-            compute_forces(law, zp, vp, st.r[0].data(), st.r[1].data(), st.w[0].data(),
-                           gear ? 1.0 / p.dt : 1.0, false);
+            const Motion m{st.r[0].data(), st.r[1].data(), st.w[0].data(),
+                           gear ? 1.0 / p.dt : 1.0, zp, vp, false};
+            (void)force_pass<Finish::none>(law, m);
         },
         law_);
     st.collisions = {};
@@ -146,6 +174,28 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
                 st.w[3][m] = a4 + 5.0 * a5;
             }
         }
+    }
+}
+
+template <int Dim> void MdEngine<Dim>::make_beads() {
+    const auto& p = params_;
+    const auto& order = state_.order;
+    const std::size_t n = p.n;
+    Beads& b = beads_;
+    b.diameter.resize(n);
+    b.radius.resize(n);
+    b.mass.resize(n);
+    b.inv_mass.resize(n);
+    b.inv_inertia.resize(n);
+    b.wall.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t i = order[k];
+        b.diameter[k] = p.diameter[i];
+        b.radius[k] = p.radius[i];
+        b.mass[k] = p.mass[i];
+        b.inv_mass[k] = p.inv_mass[i];
+        b.inv_inertia[k] = p.inv_inertia[i];
+        b.wall[k] = p.wall[i];
     }
 }
 
@@ -174,107 +224,381 @@ template <int Dim> void MdEngine<Dim>::plate_at_step(std::uint64_t k, double& zp
     vp = s.drive.amplitude * w * st.plate_cos;
 }
 
+namespace {
+
+/// v[k * stride .. (k + 1) * stride) = old v[perm[k] * stride ..], for every storage position k.
+template <class T>
+void permute_beads(std::vector<T>& v, std::size_t stride, const std::vector<std::uint32_t>& perm,
+                   int threads) {
+    const std::size_t n = perm.size();
+    if (v.size() != n * stride || stride == 0) return;
+    std::vector<T> out(v.size());
+    const auto nl = static_cast<long>(n);
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+    for (long k = 0; k < nl; ++k) {
+        const std::size_t from = perm[static_cast<std::size_t>(k)] * stride;
+        for (std::size_t c = 0; c < stride; ++c)
+            out[static_cast<std::size_t>(k) * stride + c] = v[from + c];
+    }
+    v.swap(out);
+}
+
+} // namespace
+
 template <int Dim> void MdEngine<Dim>::build_neighbours() {
     MdState<Dim>& st = state_;
     const auto& p = params_;
     const std::size_t n = p.n;
+    const std::size_t nd = n * Dim;
+    const std::size_t work = std::min(threads_, std::max<std::size_t>(
+                                                    1, n / std::max<std::size_t>(
+                                                               1, p.options.min_beads_per_thread)));
+    const int nt = static_cast<int>(work);
+    const auto ndl = static_cast<long>(nd);
     // A non-finite or absurdly distant bead never reaches the cell search.
-    for (std::size_t m = 0; m < n * Dim; ++m)
-        if (!(std::abs(st.r[0][m]) < kPositionLimit))
-            throw SimulationError(fmt::format(
-                "MD: bead {} has coordinate {} = {} m (non-finite or beyond {:g} m) at t = {} s: "
-                "the state ran away (a time step too long for the speeds, or an unphysical "
-                "initial speed)",
-                m / Dim, m % Dim, st.r[0][m], kPositionLimit, time()));
+    long bad = ndl;
+#pragma omp parallel for num_threads(nt) reduction(min : bad) schedule(static) if (nt > 1)
+    for (long m = 0; m < ndl; ++m)
+        if (!(std::abs(st.r[0][static_cast<std::size_t>(m)]) < kPositionLimit)) bad = std::min(bad, m);
+    if (bad < ndl) {
+        const auto m = static_cast<std::size_t>(bad);
+        throw SimulationError(fmt::format(
+            "MD: bead {} has coordinate {} = {} m (non-finite or beyond {:g} m) at t = {} s: "
+            "the state ran away (a time step too long for the speeds, or an unphysical "
+            "initial speed)",
+            st.order[m / Dim], m % Dim, st.r[0][m], kPositionLimit, time()));
+    }
     // Wrap periodic coordinates into [0, period).
-    for (int k = 0; k < Dim; ++k) {
-        if (!p.domain.periodic[k]) continue;
-        for (std::size_t i = 0; i < n; ++i) {
-            double& x = st.r[0][i * Dim + k];
-            x = p.domain.wrap(k, x);
+    if (p.domain.any_periodic()) {
+        double* x = st.r[0].data();
+#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
+        for (long m = 0; m < ndl; ++m) {
+            const int k = static_cast<int>(static_cast<std::size_t>(m) % Dim);
+            x[m] = p.domain.wrap(k, x[m]);
         }
     }
+    // The previous list, for the history hand-over.
+    old_start_.swap(st.pair_start);
+    old_partner_.swap(st.pair_partner);
+    old_contact_.swap(st.pair_contact);
+    old_spring_.swap(st.pair_spring);
+    const std::size_t every = p.options.reorder_interval;
+    if (every > 0 && n >= p.options.reorder_min_beads && st.builds % every == 0) reorder();
     st.reference = st.r[0];
-    search_positions_.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-        for (int k = 0; k < Dim; ++k) search_positions_[i][k] = st.r[0][i * Dim + k];
-    // Keep the contact flags and springs of pairs that stay in the list (both lists sorted
-    // by (i, j)): history survives rebuilds.
-    std::vector<NeighbourPair<Dim>> old_pairs;
-    old_pairs.swap(st.pairs);
-    std::vector<std::uint8_t> old_flags;
-    old_flags.swap(st.pair_contact);
-    std::vector<Vec<Dim>> old_springs;
-    old_springs.swap(st.pair_spring);
-    cells_.find_pairs(search_positions_, p.diameter, p.skin, p.domain, st.pairs);
-    st.pair_contact.assign(st.pairs.size(), 0);
+    cells_.find_rows(st.r[0].data(), n, beads_.diameter.data(), p.skin, p.domain, work,
+                     st.pair_start, st.pair_partner, st.pair_image);
+    // Keep the contact flags and springs of pairs that stay in the list (rows sorted by
+    // partner): history survives rebuilds.
+    const std::size_t np = st.pair_partner.size();
+    st.pair_contact.assign(np, 0);
     const bool springs = p.contact.frictional;
-    if (springs) st.pair_spring.assign(st.pairs.size(), Vec<Dim>{});
-    std::size_t o = 0;
-    const auto key = [](const NeighbourPair<Dim>& q) {
-        return (static_cast<std::uint64_t>(q.i) << 32) | q.j;
-    };
-    for (std::size_t q = 0; q < st.pairs.size() && o < old_pairs.size(); ++q) {
-        while (o < old_pairs.size() && key(old_pairs[o]) < key(st.pairs[q])) ++o;
-        if (o < old_pairs.size() && key(old_pairs[o]) == key(st.pairs[q])) {
-            st.pair_contact[q] = old_flags[o];
-            if (springs) st.pair_spring[q] = old_springs[o];
+    if (springs) st.pair_spring.assign(np, Vec<Dim>{});
+    if (old_start_.size() == n + 1) {
+        const auto nl = static_cast<long>(n);
+#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
+        for (long il = 0; il < nl; ++il) {
+            const auto i = static_cast<std::size_t>(il);
+            std::uint32_t o = old_start_[i];
+            const std::uint32_t oe = old_start_[i + 1];
+            for (std::uint32_t q = st.pair_start[i]; q < st.pair_start[i + 1] && o < oe; ++q) {
+                const std::uint32_t j = st.pair_partner[q];
+                while (o < oe && old_partner_[o] < j) ++o;
+                if (o < oe && old_partner_[o] == j) {
+                    st.pair_contact[q] = old_contact_[o];
+                    if (springs) st.pair_spring[q] = old_spring_[o];
+                }
+            }
         }
     }
     ++st.builds;
+    make_partition();
     check_state();
 }
 
-template <int Dim>
-template <class Law>
-void MdEngine<Dim>::compute_forces(const Law& law, double zp, double vp, const double* pos,
-                                   const double* vel, const double* spin, double vscale,
-                                   bool update) {
-    (void)law;
+template <int Dim> void MdEngine<Dim>::reorder() {
     MdState<Dim>& st = state_;
     const auto& p = params_;
     const std::size_t n = p.n;
+    const int nt = static_cast<int>(std::min(threads_, std::max<std::size_t>(
+        1, n / std::max<std::size_t>(1, p.options.min_beads_per_thread))));
+    std::vector<std::uint32_t> perm;
+    const double dmax = *std::max_element(beads_.diameter.begin(), beads_.diameter.end());
+    cells_.cell_order(st.r[0].data(), n, dmax + p.skin, p.domain, perm);
+    bool identity = true;
+    for (std::size_t k = 0; k < n && identity; ++k) identity = perm[k] == k;
+    if (identity) return;
+    for (auto& a : st.r) permute_beads(a, Dim, perm, nt);
+    for (auto& a : st.w) permute_beads(a, S, perm, nt);
+    permute_beads(st.acc, Dim, perm, nt);
+    permute_beads(st.ang_acc, S, perm, nt);
+    permute_beads(st.wall_contact, 1, perm, nt);
+    permute_beads(st.wall_spring, md_wall_faces<Dim>, perm, nt);
+    permute_beads(st.order, 1, perm, nt);
+    make_beads();
+    // The previous list in the new numbering: pair (i, j) becomes (min, max) of the new
+    // positions; when the two swap roles the spring of the first relative to the second
+    // changes sign.
+    if (old_start_.size() != n + 1) return;
+    std::vector<std::uint32_t> inv(n);
+    for (std::size_t k = 0; k < n; ++k) inv[perm[k]] = static_cast<std::uint32_t>(k);
+    const bool springs = !old_spring_.empty();
+    const std::size_t np = old_partner_.size();
+    std::vector<std::uint32_t> start(n + 1, 0), partner(np);
+    std::vector<std::uint8_t> contact(np);
+    std::vector<Vec<Dim>> spring(springs ? np : 0);
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::uint32_t q = old_start_[i]; q < old_start_[i + 1]; ++q)
+            ++start[std::min(inv[i], inv[old_partner_[q]]) + 1];
+    for (std::size_t k = 0; k < n; ++k) start[k + 1] += start[k];
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::uint32_t q = old_start_[i]; q < old_start_[i + 1]; ++q) {
+            const std::uint32_t a = inv[i], b = inv[old_partner_[q]];
+            const std::uint32_t slot = fill[std::min(a, b)]++;
+            partner[slot] = std::max(a, b);
+            contact[slot] = old_contact_[q];
+            if (springs) spring[slot] = a < b ? old_spring_[q] : -old_spring_[q];
+        }
+    // Rows by partner (insertion sort: rows are short).
+    for (std::size_t k = 0; k < n; ++k)
+        for (std::uint32_t q = start[k] + 1; q < start[k + 1]; ++q)
+            for (std::uint32_t u = q; u > start[k] && partner[u - 1] > partner[u]; --u) {
+                std::swap(partner[u - 1], partner[u]);
+                std::swap(contact[u - 1], contact[u]);
+                if (springs) std::swap(spring[u - 1], spring[u]);
+            }
+    old_start_.swap(start);
+    old_partner_.swap(partner);
+    old_contact_.swap(contact);
+    old_spring_.swap(spring);
+}
+
+template <int Dim> void MdEngine<Dim>::make_partition() {
+    const auto& p = params_;
+    const MdState<Dim>& st = state_;
+    const std::size_t n = p.n;
+    const std::size_t blocks = std::max<std::size_t>(1, (n + md_energy_block - 1) / md_energy_block);
+    block_energy_.assign(blocks, 0.0);
+    const std::size_t ranges = std::min(
+        {threads_, std::max<std::size_t>(1, n / std::max<std::size_t>(1, p.options.min_beads_per_thread)),
+         blocks});
+    Partition& pt = part_;
+    pt.ranges = ranges;
+    pt.begin.resize(ranges + 1);
+    for (std::size_t t = 0; t < ranges; ++t) pt.begin[t] = t * blocks / ranges * md_energy_block;
+    pt.begin[ranges] = n;
+    pt.deferred.assign(n, kNone);
+    pt.row_slot.assign(n, kNone);
+    pt.deferred_begin.assign(ranges + 1, 0);
+    pt.deferred_beads.clear();
+    pt.lower_start.assign(1, 0);
+    pt.lower_pair.clear();
+    pt.lower_slot.clear();
+    pt.slots = 0;
+    range_results_.assign(ranges, RangeResult{});
+    deferred_walls_.clear();
+    if (ranges == 1) {
+        slots_.clear();
+        return;
+    }
+    const std::uint32_t* const start = st.pair_start.data();
+    const std::uint32_t* const partner = st.pair_partner.data();
+    const int nt = static_cast<int>(ranges);
+    const auto nr = static_cast<long>(ranges);
+    // Beads touched by rows of an earlier range (partners lie after the row's bead).
+    std::vector<std::vector<std::uint32_t>> touched(ranges), deferred(ranges);
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (long tl = 0; tl < nr; ++tl) {
+        const auto t = static_cast<std::size_t>(tl);
+        const std::size_t end = pt.begin[t + 1];
+        for (std::size_t i = pt.begin[t]; i < end; ++i)
+            for (std::uint32_t q = start[i]; q < start[i + 1]; ++q)
+                if (partner[q] >= end) touched[t].push_back(partner[q]);
+    }
+    for (const auto& list : touched)
+        for (const std::uint32_t j : list) pt.deferred[j] = 0;
+    // Number them range by range, in bead order.
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (long tl = 0; tl < nr; ++tl) {
+        const auto t = static_cast<std::size_t>(tl);
+        for (std::size_t i = pt.begin[t]; i < pt.begin[t + 1]; ++i)
+            if (pt.deferred[i] == 0) deferred[t].push_back(static_cast<std::uint32_t>(i));
+    }
+    for (std::size_t t = 0; t < ranges; ++t) {
+        pt.deferred_begin[t] = pt.deferred_beads.size();
+        pt.deferred_beads.insert(pt.deferred_beads.end(), deferred[t].begin(), deferred[t].end());
+    }
+    pt.deferred_begin[ranges] = pt.deferred_beads.size();
+    const std::size_t nd = pt.deferred_beads.size();
+    for (std::size_t d = 0; d < nd; ++d) pt.deferred[pt.deferred_beads[d]] = static_cast<std::uint32_t>(d);
+    // Rows whose results are kept: those of deferred beads and those touching one; every
+    // pair touching a deferred bead, in pair order.
+    struct Entry {
+        std::uint32_t q, row, bead;
+    };
+    std::vector<std::vector<Entry>> entries(ranges);
+    std::vector<std::size_t> range_slots(ranges + 1, 0);
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (long tl = 0; tl < nr; ++tl) {
+        const auto t = static_cast<std::size_t>(tl);
+        std::size_t slots = 0;
+        for (std::size_t i = pt.begin[t]; i < pt.begin[t + 1]; ++i) {
+            bool keep = pt.deferred[i] != kNone;
+            for (std::uint32_t q = start[i]; q < start[i + 1]; ++q)
+                if (pt.deferred[partner[q]] != kNone) {
+                    entries[t].push_back({q, static_cast<std::uint32_t>(i), partner[q]});
+                    keep = true;
+                }
+            if (keep) {
+                pt.row_slot[i] = static_cast<std::uint32_t>(slots); // offset within the range
+                slots += start[i + 1] - start[i];
+            }
+        }
+        range_slots[t + 1] = slots;
+    }
+    for (std::size_t t = 0; t < ranges; ++t) range_slots[t + 1] += range_slots[t];
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (long tl = 0; tl < nr; ++tl) {
+        const auto t = static_cast<std::size_t>(tl);
+        for (std::size_t i = pt.begin[t]; i < pt.begin[t + 1]; ++i)
+            if (pt.row_slot[i] != kNone)
+                pt.row_slot[i] += static_cast<std::uint32_t>(range_slots[t]);
+    }
+    pt.slots = range_slots[ranges];
+    if (pt.slots >= kNone) throw std::length_error("MdEngine: too many deferred pairs");
+    // Lower pairs of each deferred bead: the entries in pair order (ranges in order).
+    pt.lower_start.assign(nd + 1, 0);
+    for (const auto& list : entries)
+        for (const Entry& e : list) ++pt.lower_start[pt.deferred[e.bead] + 1];
+    for (std::size_t d = 0; d < nd; ++d) pt.lower_start[d + 1] += pt.lower_start[d];
+    pt.lower_pair.resize(pt.lower_start[nd]);
+    pt.lower_slot.resize(pt.lower_start[nd]);
+    std::vector<std::uint32_t> fill(pt.lower_start.begin(), pt.lower_start.end() - 1);
+    for (const auto& list : entries)
+        for (const Entry& e : list) {
+            const std::uint32_t u = fill[pt.deferred[e.bead]]++;
+            pt.lower_pair[u] = e.q;
+            pt.lower_slot[u] = pt.row_slot[e.row] + (e.q - start[e.row]);
+        }
+    slots_.resize(pt.slots);
+    deferred_walls_.resize(nd);
+}
+
+namespace {
+
+/// a * b + c, fused where the machine has FMA. Every contribution to an acceleration is added
+/// with it, wherever it is added (a contraction left to the compiler could differ between two
+/// such places, and with it the bits between thread counts).
+inline double mul_add(double a, double b, double c) {
+#if defined(__FMA__)
+    return std::fma(a, b, c);
+#else
+    return a * b + c;
+#endif
+}
+
+} // namespace
+
+template <int Dim>
+template <typename MdEngine<Dim>::Finish F, class Law>
+double MdEngine<Dim>::force_pass(const Law& law, const Motion& m) {
+    MdState<Dim>& st = state_;
+    const std::size_t ranges = part_.ranges;
+    for (auto& r : range_results_) r = RangeResult{};
+    if (ranges == 1) {
+        sweep_range<F>(law, m, 0, range_results_[0]);
+    } else {
+#pragma omp parallel num_threads(static_cast<int>(ranges))
+        {
+            const FlushDenormals ftz;
+            const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+            const auto id = static_cast<std::size_t>(omp_get_thread_num());
+            for (std::size_t t = id; t < ranges; t += threads)
+                sweep_range<F>(law, m, t, range_results_[t]);
+#pragma omp barrier
+            for (std::size_t t = id; t < ranges; t += threads)
+                finish_deferred<F>(law, t, range_results_[t]);
+        }
+    }
+    double energy = 0.0;
+    for (const double e : block_energy_) energy += e;
+    double max_overlap = st.max_overlap, max_displacement = 0.0;
+    for (const auto& r : range_results_) {
+        max_overlap = std::max(max_overlap, r.max_overlap);
+        max_displacement = std::max(max_displacement, r.max_displacement);
+        st.collisions.pair += r.new_pairs;
+        st.collisions.plate += r.plate_hits;
+        st.collisions.wall += r.wall_hits;
+    }
+    st.elastic_energy = energy;
+    st.max_overlap = max_overlap;
+    return max_displacement;
+}
+
+template <int Dim>
+template <typename MdEngine<Dim>::Finish F, class Law>
+void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
+                                RangeResult& out) {
+    MdState<Dim>& st = state_;
+    const auto& p = params_;
+    const Partition& pt = part_;
     constexpr bool torque = Law::has_torque;
     constexpr bool history = Law::has_history;
-    double* a = st.acc.data();
-    double* alpha = torque ? st.ang_acc.data() : nullptr;
-    // Start from gravity: 0 horizontally, -g vertically.
-    for (std::size_t i = 0; i < n; ++i) {
-        for (int k = 0; k < Dim - 1; ++k) a[i * Dim + k] = 0.0;
-        a[i * Dim + Dim - 1] = -p.scenario.gravity;
-    }
-    if constexpr (torque) std::fill(st.ang_acc.begin(), st.ang_acc.end(), 0.0);
+    const std::size_t b0 = pt.begin[t], b1 = pt.begin[t + 1];
+    const double g = p.scenario.gravity;
     const double dt = p.dt;
+    // Raw pointers in locals: the uint8_t stores of the contact flags may alias anything, and
+    // would otherwise make the compiler reload every vector's data pointer after each one.
+    double* const a = st.acc.data();
+    double* const alpha = torque ? st.ang_acc.data() : nullptr;
+    const double* const pos = m.pos;
+    const double* const vel = m.vel;
+    const double* const spin = m.spin;
+    const double vscale = m.vscale;
+    const std::uint32_t* const start = st.pair_start.data();
+    const std::uint32_t* const partner = st.pair_partner.data();
+    const std::uint8_t* const image = st.pair_image.data();
+    std::uint8_t* const in_contact = st.pair_contact.data();
+    Vec<Dim>* const spring = history ? st.pair_spring.data() : nullptr;
+    std::uint8_t* const touching = st.wall_contact.data();
+    const double* const radius = beads_.radius.data();
+    const double* const inv_mass = beads_.inv_mass.data();
+    const double* const inv_inertia = beads_.inv_inertia.data();
+    const Vec<Dim>* const shifts = shifts_.data();
+    PairResult* const slots = slots_.data();
+    const std::uint32_t* const deferred = pt.deferred.data();
+    const std::uint32_t* const row_slot = pt.row_slot.data();
+    const ContactCoefficients pair_coefficients = p.contact.pair;
+    const auto plate_bit = static_cast<std::uint8_t>(1u << (2 * (Dim - 1)));
+    typename Law::template History<Dim> no_history{};
+    double max_ov = 0.0;
+    std::uint64_t new_pair = 0, plate_hits = 0, wall_hits = 0;
     auto spin_of = [&](std::size_t i) {
         Spin<Dim> w{};
         if constexpr (torque)
-            for (int c = 0; c < S<Dim>; ++c) w[c] = spin[i * S<Dim> + c] * vscale;
+            for (int c = 0; c < S; ++c) w[c] = spin[i * S + c] * vscale;
         return w;
     };
-    typename Law::template History<Dim> no_history{};
-    double elastic = 0.0;
-    double max_ov = st.max_overlap;
-    std::uint64_t new_pair = 0;
-    // Raw pointers in locals: the uint8_t stores of the contact flags may alias anything, and
-    // would otherwise make the compiler reload every vector's data pointer after each one.
-    const std::size_t np = st.pairs.size();
-    const NeighbourPair<Dim>* const pairs = st.pairs.data();
-    std::uint8_t* const in_contact = st.pair_contact.data();
-    const double* const radius = p.radius.data();
-    const double* const inv_mass = p.inv_mass.data();
-    const double* const inv_inertia = p.inv_inertia.data();
-    const ContactCoefficients pair_coefficients = p.contact.pair;
-    for (std::size_t q = 0; q < np; ++q) {
-        const auto& pr = pairs[q];
-        const std::size_t i = pr.i, j = pr.j;
+    // Accelerations start from gravity (0 horizontally, -g vertically) when first touched.
+    std::size_t mark = b0;
+    auto start_bead = [&](std::size_t k) {
+        for (int c = 0; c < Dim - 1; ++c) a[k * Dim + c] = 0.0;
+        a[k * Dim + Dim - 1] = -g;
+        if constexpr (torque)
+            for (int c = 0; c < S; ++c) alpha[k * S + c] = 0.0;
+    };
+    // Pair q = (i, j): false without contact; otherwise its result.
+    auto pair = [&](std::size_t i, std::size_t q, ContactResult<Dim>& res, double& energy) {
+        const std::size_t j = partner[q];
+        const Vec<Dim>& shift = shifts[image[q]];
         Vec<Dim> dr;
-        for (int k = 0; k < Dim; ++k) dr[k] = pos[i * Dim + k] - pos[j * Dim + k] + pr.shift[k];
+        for (int k = 0; k < Dim; ++k) dr[k] = pos[i * Dim + k] - pos[j * Dim + k] + shift[k];
         const double d2 = norm2(dr);
         const double sum = radius[i] + radius[j];
         if (d2 >= sum * sum) {
             in_contact[q] = 0;
-            if constexpr (history) st.pair_spring[q] = Vec<Dim>{};
-            continue;
+            if constexpr (history) spring[q] = Vec<Dim>{};
+            return false;
         }
         const double r = std::sqrt(d2);
         ContactPoint<Dim> cp;
@@ -291,113 +615,264 @@ void MdEngine<Dim>::compute_forces(const Law& law, double zp, double vp, const d
             cm.w_i = spin_of(i);
             cm.w_j = spin_of(j);
         }
-        ContactResult<Dim> res;
         if constexpr (history) {
-            TangentialSpring<Dim> h{st.pair_spring[q]};
-            res = Law::evaluate(cp, cm, pair_coefficients, h, dt, update);
-            st.pair_spring[q] = h.xi;
+            TangentialSpring<Dim> h{spring[q]};
+            res = Law::evaluate(cp, cm, pair_coefficients, h, dt, m.update);
+            spring[q] = h.xi;
         } else {
-            res = Law::evaluate(cp, cm, pair_coefficients, no_history, dt, update);
+            res = Law::evaluate(cp, cm, pair_coefficients, no_history, dt, m.update);
         }
-        for (int k = 0; k < Dim; ++k) {
-            a[i * Dim + k] += res.force[k] * inv_mass[i];
-            a[j * Dim + k] -= res.force[k] * inv_mass[j];
-        }
-        if constexpr (torque)
-            for (int c = 0; c < S<Dim>; ++c) {
-                alpha[i * S<Dim> + c] += res.torque_i[c] * inv_inertia[i];
-                alpha[j * S<Dim> + c] += res.torque_j[c] * inv_inertia[j];
-            }
-        elastic += res.energy;
+        energy += res.energy;
         max_ov = std::max(max_ov, cp.overlap);
         new_pair += (in_contact[q] == 0);
         in_contact[q] = 1;
-    }
-    st.collisions.pair += new_pair;
-
-    // Walls, lid and plate: partners of infinite mass, the same law with the bead's own wall
-    // coefficients (wall_contact below). The tests here are the whole cost for beads that
-    // touch nothing.
-    const auto& box = p.scenario.box;
-    const bool plate = box.has_plate();
-    const bool lid = box.has_lid();
-    const bool walls = !box.periodic_sides();
-    const double L = box.width, H = box.height;
-    const auto plate_bit = static_cast<std::uint8_t>(1u << (2 * (Dim - 1)));
-    std::uint8_t* const touching = st.wall_contact.data();
-    std::uint64_t plate_hits = 0, wall_hits = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const double ri = radius[i];
-        std::uint8_t flags = 0;
-        if (walls) {
-            for (int k = 0; k < Dim - 1; ++k) {
-                const double x = pos[i * Dim + k];
-                if (x < ri)
-                    flags |= wall_contact(law, i, 2 * k, k, 1.0, ri - x, 0.0, vel, spin, vscale,
-                                          update, elastic, max_ov);
-                else if (x > L - ri)
-                    flags |= wall_contact(law, i, 2 * k + 1, k, -1.0, x - (L - ri), 0.0, vel,
-                                          spin, vscale, update, elastic, max_ov);
+        return true;
+    };
+    for (std::size_t b = b0; b < b1; b += md_energy_block) {
+        const std::size_t e = std::min(b + md_energy_block, b1);
+        double energy = 0.0;
+        // Rows of the block (one loop, so that every pair runs the same code). Contributions
+        // to beads that are not deferred are added as they come, in pair order; a row that
+        // belongs to or touches a deferred bead keeps its results in slots as well.
+        for (std::size_t i = b; i < e; ++i) {
+            const std::uint32_t q0 = start[i], q1 = start[i + 1];
+            const bool own = deferred[i] == kNone;
+            const std::uint32_t slot = row_slot[i];
+            std::size_t need = i + 1;
+            if (q1 > q0)
+                need = std::max<std::size_t>(need,
+                                             std::min<std::size_t>(partner[q1 - 1], b1 - 1) + 1);
+            while (mark < need) start_bead(mark++);
+            for (std::uint32_t q = q0; q < q1; ++q) {
+                ContactResult<Dim> res;
+                if (!pair(i, q, res, energy)) continue;
+                if (slot != kNone) slots[slot + (q - q0)] = {res.force, res.torque_i, res.torque_j};
+                if (own) {
+                    for (int k = 0; k < Dim; ++k)
+                        a[i * Dim + k] = mul_add(res.force[k], inv_mass[i], a[i * Dim + k]);
+                    if constexpr (torque)
+                        for (int c = 0; c < S; ++c)
+                            alpha[i * S + c] =
+                                mul_add(res.torque_i[c], inv_inertia[i], alpha[i * S + c]);
+                }
+                const std::size_t j = partner[q];
+                if (deferred[j] == kNone) {
+                    for (int k = 0; k < Dim; ++k)
+                        a[j * Dim + k] = mul_add(-res.force[k], inv_mass[j], a[j * Dim + k]);
+                    if constexpr (torque)
+                        for (int c = 0; c < S; ++c)
+                            alpha[j * S + c] =
+                                mul_add(res.torque_j[c], inv_inertia[j], alpha[j * S + c]);
+                }
             }
         }
-        const double z = pos[i * Dim + Dim - 1];
-        if (plate && z - zp < ri)
-            flags |= wall_contact(law, i, 2 * (Dim - 1), Dim - 1, 1.0, ri - (z - zp), vp, vel, spin,
-                                  vscale, update, elastic, max_ov);
-        if (lid && z > H - ri)
-            flags |= wall_contact(law, i, 2 * (Dim - 1) + 1, Dim - 1, -1.0, z - (H - ri), 0.0, vel,
-                                  spin, vscale, update, elastic, max_ov);
-        const auto started = static_cast<std::uint8_t>(flags & ~touching[i]);
-        if (started) {
-            plate_hits += (started & plate_bit) ? 1 : 0;
-            wall_hits += static_cast<std::uint64_t>(
-                std::popcount(static_cast<unsigned>(started & ~plate_bit)));
+        // Walls, lid and plate: partners of infinite mass, the same law with the bead's own
+        // wall coefficients (wall_contact below). The tests here are the whole cost for beads
+        // that touch nothing.
+        for (std::size_t i = b; i < e; ++i) {
+            WallSink sink{a + i * Dim, torque ? alpha + i * S : nullptr, nullptr};
+            if (deferred[i] != kNone) {
+                sink.kept = &deferred_walls_[deferred[i]];
+                sink.kept->count = 0;
+            }
+            const std::uint8_t flags = walls_of(law, m, i, energy, max_ov, sink);
+            const auto started = static_cast<std::uint8_t>(flags & ~touching[i]);
+            if (started) {
+                plate_hits += (started & plate_bit) ? 1 : 0;
+                wall_hits += static_cast<std::uint64_t>(
+                    std::popcount(static_cast<unsigned>(started & ~plate_bit)));
+            }
+            touching[i] = flags;
         }
-        touching[i] = flags;
+        block_energy_[b / md_energy_block] = energy;
+        // The integrator on the beads that are not deferred, run by run.
+        for (std::size_t i = b; i < e;) {
+            if (deferred[i] != kNone) {
+                ++i;
+                continue;
+            }
+            std::size_t k = i + 1;
+            while (k < e && deferred[k] == kNone) ++k;
+            out.max_displacement = std::max(out.max_displacement, finish_beads<F, Law>(i, k));
+            i = k;
+        }
     }
-    st.collisions.plate += plate_hits;
-    st.collisions.wall += wall_hits;
-    st.elastic_energy = elastic;
-    st.max_overlap = max_ov;
+    out.max_overlap = std::max(out.max_overlap, max_ov);
+    out.new_pairs += new_pair;
+    out.plate_hits += plate_hits;
+    out.wall_hits += wall_hits;
+}
+
+template <int Dim>
+template <typename MdEngine<Dim>::Finish F, class Law>
+void MdEngine<Dim>::finish_deferred(const Law&, std::size_t t, RangeResult& out) {
+    MdState<Dim>& st = state_;
+    const Partition& pt = part_;
+    constexpr bool torque = Law::has_torque;
+    const double g = params_.scenario.gravity;
+    const std::size_t d0 = pt.deferred_begin[t], d1 = pt.deferred_begin[t + 1];
+    for (std::size_t d = d0; d < d1; ++d) {
+        const std::size_t i = pt.deferred_beads[d];
+        const double inv_m = beads_.inv_mass[i];
+        const double inv_i = beads_.inv_inertia[i];
+        Vec<Dim> acc{};
+        acc[Dim - 1] = -g;
+        Spin<Dim> ang{};
+        // The pair order: rows before i, then i's own row.
+        for (std::uint32_t u = pt.lower_start[d]; u < pt.lower_start[d + 1]; ++u) {
+            if (!st.pair_contact[pt.lower_pair[u]]) continue;
+            const PairResult& s = slots_[pt.lower_slot[u]];
+            for (int k = 0; k < Dim; ++k) acc[k] = mul_add(-s.force[k], inv_m, acc[k]);
+            if constexpr (torque)
+                for (int c = 0; c < S; ++c) ang[c] = mul_add(s.torque_j[c], inv_i, ang[c]);
+        }
+        const std::uint32_t q0 = st.pair_start[i];
+        for (std::uint32_t q = q0; q < st.pair_start[i + 1]; ++q) {
+            if (!st.pair_contact[q]) continue;
+            const PairResult& s = slots_[pt.row_slot[i] + (q - q0)];
+            for (int k = 0; k < Dim; ++k) acc[k] = mul_add(s.force[k], inv_m, acc[k]);
+            if constexpr (torque)
+                for (int c = 0; c < S; ++c) ang[c] = mul_add(s.torque_i[c], inv_i, ang[c]);
+        }
+        const WallResult& kept = deferred_walls_[d];
+        for (int f = 0; f < kept.count; ++f) {
+            const auto fs = static_cast<std::size_t>(f);
+            for (int k = 0; k < Dim; ++k) acc[k] = mul_add(kept.force[fs][k], inv_m, acc[k]);
+            if constexpr (torque)
+                for (int c = 0; c < S; ++c) ang[c] = mul_add(kept.torque[fs][c], inv_i, ang[c]);
+        }
+        for (int k = 0; k < Dim; ++k) st.acc[i * Dim + k] = acc[k];
+        if constexpr (torque)
+            for (int c = 0; c < S; ++c) st.ang_acc[i * S + c] = ang[c];
+    }
+    // The integrator, run by run of consecutive beads.
+    for (std::size_t d = d0; d < d1;) {
+        std::size_t k = d + 1;
+        while (k < d1 && pt.deferred_beads[k] == pt.deferred_beads[k - 1] + 1) ++k;
+        out.max_displacement =
+            std::max(out.max_displacement,
+                     finish_beads<F, Law>(pt.deferred_beads[d], pt.deferred_beads[k - 1] + 1));
+        d = k;
+    }
+}
+
+template <int Dim>
+template <typename MdEngine<Dim>::Finish F, class Law>
+double MdEngine<Dim>::finish_beads(std::size_t b0, std::size_t b1) {
+    if constexpr (F == Finish::none) {
+        (void)b0;
+        (void)b1;
+        return 0.0;
+    } else {
+        if (b1 <= b0) return 0.0;
+        MdState<Dim>& st = state_;
+        const double dt = params_.dt;
+        const std::size_t m0 = b0 * Dim, nm = (b1 - b0) * Dim;
+        const std::size_t s0 = b0 * S, ns = (b1 - b0) * S;
+        if constexpr (F == Finish::gear5) {
+            const double d = gear5_correct_predict_all(
+                st.r[0].data() + m0, st.r[1].data() + m0, st.r[2].data() + m0,
+                st.r[3].data() + m0, st.r[4].data() + m0, st.r[5].data() + m0,
+                st.acc.data() + m0, dt, st.reference.data() + m0, nm);
+            if constexpr (Law::has_torque)
+                gear5_correct_predict_rates(st.w[0].data() + s0, st.w[1].data() + s0,
+                                            st.w[2].data() + s0, st.w[3].data() + s0,
+                                            st.w[4].data() + s0, st.ang_acc.data() + s0, dt, ns);
+            return d;
+        } else {
+            double* const v = st.r[1].data() + m0;
+            const double* const aold = st.r[3].data() + m0;
+            const double* const acc = st.acc.data() + m0;
+            for (std::size_t k = 0; k < nm; ++k) v[k] += 0.5 * (aold[k] + acc[k]) * dt;
+            if constexpr (Law::has_torque) {
+                double* const w = st.w[0].data() + s0;
+                const double* const alpha_old = st.w[2].data() + s0;
+                const double* const alpha = st.ang_acc.data() + s0;
+                for (std::size_t k = 0; k < ns; ++k) w[k] += 0.5 * (alpha_old[k] + alpha[k]) * dt;
+            }
+            const double* const x = st.r[0].data() + m0;
+            const double* const ref = st.reference.data() + m0;
+            double max_d = 0.0;
+            for (std::size_t k = 0; k < nm; ++k) max_d = std::max(max_d, std::abs(x[k] - ref[k]));
+            return max_d;
+        }
+    }
 }
 
 template <int Dim>
 template <class Law>
-std::uint8_t MdEngine<Dim>::wall_contact(const Law&, std::size_t i, int face, int axis,
-                                         double sign, double overlap, double face_vz,
-                                         const double* vel, const double* spin, double vscale,
-                                         bool update, double& elastic, double& max_overlap) {
+std::uint8_t MdEngine<Dim>::walls_of(const Law& law, const Motion& m, std::size_t i,
+                                     double& elastic, double& max_ov, WallSink& sink) {
+    const auto& box = params_.scenario.box;
+    const bool plate = box.has_plate();
+    const bool lid = box.has_lid();
+    const bool walls = !box.periodic_sides();
+    const double L = box.width, H = box.height;
+    const double* const pos = m.pos;
+    const double ri = beads_.radius[i];
+    std::uint8_t flags = 0;
+    if (walls) {
+        for (int k = 0; k < Dim - 1; ++k) {
+            const double x = pos[i * Dim + k];
+            if (x < ri)
+                flags |= wall_contact(law, m, i, 2 * k, k, 1.0, ri - x, 0.0, elastic, max_ov, sink);
+            else if (x > L - ri)
+                flags |= wall_contact(law, m, i, 2 * k + 1, k, -1.0, x - (L - ri), 0.0, elastic,
+                                      max_ov, sink);
+        }
+    }
+    const double z = pos[i * Dim + Dim - 1];
+    if (plate && z - m.zp < ri)
+        flags |= wall_contact(law, m, i, 2 * (Dim - 1), Dim - 1, 1.0, ri - (z - m.zp), m.vp,
+                              elastic, max_ov, sink);
+    if (lid && z > H - ri)
+        flags |= wall_contact(law, m, i, 2 * (Dim - 1) + 1, Dim - 1, -1.0, z - (H - ri), 0.0,
+                              elastic, max_ov, sink);
+    return flags;
+}
+
+template <int Dim>
+template <class Law>
+std::uint8_t MdEngine<Dim>::wall_contact(const Law&, const Motion& m, std::size_t i, int face,
+                                         int axis, double sign, double overlap, double face_vz,
+                                         double& elastic, double& max_overlap,
+                                         WallSink& sink) {
     MdState<Dim>& st = state_;
-    const auto& p = params_;
+    const auto& b = beads_;
     constexpr bool torque = Law::has_torque;
     ContactPoint<Dim> cp;
     cp.normal[axis] = sign;
     cp.overlap = overlap;
-    cp.lever_i = p.radius[i];
+    cp.lever_i = b.radius[i];
     cp.lever_j = 0.0;
-    cp.reduced_mass = p.mass[i];
-    cp.effective_radius = p.radius[i];
+    cp.reduced_mass = b.mass[i];
+    cp.effective_radius = b.radius[i];
     ContactMotion<Dim> cm;
-    for (int c = 0; c < Dim; ++c) cm.dv[c] = vel[i * Dim + c] * vscale;
+    for (int c = 0; c < Dim; ++c) cm.dv[c] = m.vel[i * Dim + c] * m.vscale;
     cm.dv[Dim - 1] -= face_vz;
     if constexpr (torque)
-        for (int c = 0; c < S<Dim>; ++c) cm.w_i[c] = spin[i * S<Dim> + c] * vscale;
+        for (int c = 0; c < S; ++c) cm.w_i[c] = m.spin[i * S + c] * m.vscale;
     ContactResult<Dim> res;
     if constexpr (Law::has_history) {
         Vec<Dim>& xi = st.wall_spring[i * md_wall_faces<Dim> + face];
         if (!(st.wall_contact[i] & (1u << face))) xi = Vec<Dim>{}; // a new contact
         TangentialSpring<Dim> h{xi};
-        res = Law::evaluate(cp, cm, p.wall[i], h, p.dt, update);
+        res = Law::evaluate(cp, cm, b.wall[i], h, params_.dt, m.update);
         xi = h.xi;
     } else {
         NoHistory h;
-        res = Law::evaluate(cp, cm, p.wall[i], h, p.dt, update);
+        res = Law::evaluate(cp, cm, b.wall[i], h, params_.dt, m.update);
     }
-    double* a = st.acc.data();
-    for (int c = 0; c < Dim; ++c) a[i * Dim + c] += res.force[c] * p.inv_mass[i];
-    if constexpr (torque)
-        for (int c = 0; c < S<Dim>; ++c)
-            st.ang_acc[i * S<Dim> + c] += res.torque_i[c] * p.inv_inertia[i];
+    if (sink.kept) {
+        const auto f = static_cast<std::size_t>(sink.kept->count++);
+        sink.kept->force[f] = res.force;
+        sink.kept->torque[f] = res.torque_i;
+    } else {
+        for (int c = 0; c < Dim; ++c) sink.acc[c] = mul_add(res.force[c], b.inv_mass[i], sink.acc[c]);
+        if constexpr (torque)
+            for (int c = 0; c < S; ++c)
+                sink.ang_acc[c] = mul_add(res.torque_i[c], b.inv_inertia[i], sink.ang_acc[c]);
+    }
     elastic += res.energy;
     max_overlap = std::max(max_overlap, overlap);
     return static_cast<std::uint8_t>(1u << face);
@@ -405,10 +880,6 @@ std::uint8_t MdEngine<Dim>::wall_contact(const Law&, std::size_t i, int face, in
 
 template <int Dim> void MdEngine<Dim>::step() {
     const FlushDenormals ftz;
-    step_impl();
-}
-
-template <int Dim> void MdEngine<Dim>::step_impl() {
     std::visit([&](const auto& law) { step_with(law); }, law_);
 }
 
@@ -417,30 +888,25 @@ template <class Law>
 void MdEngine<Dim>::step_with(const Law& law) {
     MdState<Dim>& st = state_;
     const auto& p = params_;
-    const std::size_t nd = p.n * Dim;
-    const std::size_t ns = p.n * S<Dim>;
     const double dt = p.dt;
     double zp = 0.0, vp = 0.0;
     plate_at_step(st.step + 1, zp, vp);
     double max_disp = 0.0;
     if (p.options.integrator == Integrator::gear5) {
-        // st.r holds the prediction for this step: forces there, then correct and predict.
-        compute_forces(law, zp, vp, st.r[0].data(), st.r[1].data(), st.w[0].data(), 1.0 / dt,
-                       true);
-        max_disp = gear5_correct_predict_all(st.r[0].data(), st.r[1].data(), st.r[2].data(),
-                                             st.r[3].data(), st.r[4].data(), st.r[5].data(),
-                                             st.acc.data(), dt, st.reference.data(), nd);
-        if constexpr (Law::has_torque)
-            gear5_correct_predict_rates(st.w[0].data(), st.w[1].data(), st.w[2].data(),
-                                        st.w[3].data(), st.w[4].data(), st.ang_acc.data(), dt,
-                                        ns);
+        // st.r holds the prediction for this step: forces there, then correct and predict,
+        // bead by bead as the sweep completes them.
+        const Motion m{st.r[0].data(), st.r[1].data(), st.w[0].data(), 1.0 / dt, zp, vp, true};
+        max_disp = force_pass<Finish::gear5>(law, m);
     } else {
+        const std::size_t nd = p.n * Dim;
+        const std::size_t ns = p.n * S;
         double *x = st.r[0].data(), *v = st.r[1].data(), *vpred = st.r[2].data(),
                *aold = st.r[3].data();
+        const double* acc = st.acc.data();
         for (std::size_t m = 0; m < nd; ++m) {
-            x[m] += v[m] * dt + 0.5 * st.acc[m] * dt * dt;
-            vpred[m] = v[m] + st.acc[m] * dt;
-            aold[m] = st.acc[m];
+            x[m] += v[m] * dt + 0.5 * acc[m] * dt * dt;
+            vpred[m] = v[m] + acc[m] * dt;
+            aold[m] = acc[m];
         }
         double* w = st.w[0].data();
         double* wpred = Law::has_torque ? st.w[1].data() : w;
@@ -451,23 +917,11 @@ void MdEngine<Dim>::step_with(const Law& law) {
                 alpha_old[m] = st.ang_acc[m];
             }
         }
-        compute_forces(law, zp, vp, x, vpred, wpred, 1.0, true);
-        for (std::size_t m = 0; m < nd; ++m) v[m] += 0.5 * (aold[m] + st.acc[m]) * dt;
-        if constexpr (Law::has_torque) {
-            const double* alpha_old = st.w[2].data();
-            for (std::size_t m = 0; m < ns; ++m) w[m] += 0.5 * (alpha_old[m] + st.ang_acc[m]) * dt;
-        }
-        max_disp = max_displacement(x);
+        const Motion m{x, vpred, wpred, 1.0, zp, vp, true};
+        max_disp = force_pass<Finish::verlet>(law, m);
     }
     ++st.step;
     if (max_disp > p.rebuild_threshold) build_neighbours();
-}
-
-template <int Dim> double MdEngine<Dim>::max_displacement(const double* pos) const {
-    double max_d = 0.0;
-    for (std::size_t m = 0; m < params_.n * Dim; ++m)
-        max_d = std::max(max_d, std::abs(pos[m] - state_.reference[m]));
-    return max_d;
 }
 
 template <int Dim> void MdEngine<Dim>::advance_to(double t) {
@@ -510,9 +964,11 @@ template <int Dim> Snapshot<Dim> MdEngine<Dim>::snapshot() const {
     s.velocity.resize(n);
     s.spin.resize(n);
     const bool gear = p.options.integrator == Integrator::gear5;
-    for (std::size_t i = 0; i < n; ++i) {
-        for (int k = 0; k < Dim; ++k) {
-            const std::size_t m = i * Dim + k;
+    // Storage position k holds input bead order[k]; the snapshot is in input order.
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t i = st.order[k];
+        for (int c = 0; c < Dim; ++c) {
+            const std::size_t m = k * Dim + c;
             double x = st.r[0][m], v = st.r[1][m];
             if (gear) {
                 // st.r holds the prediction for the next step; undo it for the state now.
@@ -520,11 +976,11 @@ template <int Dim> Snapshot<Dim> MdEngine<Dim>::snapshot() const {
                                 st.r[5][m], x, v);
                 v /= p.dt;
             }
-            s.position[i][k] = p.domain.wrap(k, x);
-            s.velocity[i][k] = v;
+            s.position[i][c] = p.domain.wrap(c, x);
+            s.velocity[i][c] = v;
         }
-        for (int c = 0; c < S<Dim>; ++c) {
-            const std::size_t m = i * S<Dim> + c;
+        for (int c = 0; c < S; ++c) {
+            const std::size_t m = k * S + c;
             double w = st.w[0][m];
             if (p.integrate_spin && gear)
                 w = gear5_unpredict_rate(st.w[0][m], st.w[1][m], st.w[2][m], st.w[3][m],
@@ -550,7 +1006,7 @@ template <int Dim> EngineStats MdEngine<Dim>::stats() const {
     out.max_overlap = state_.max_overlap;
     out.extra = {{"steps", static_cast<double>(state_.step)},
                  {"neighbour_list_builds", static_cast<double>(state_.builds)},
-                 {"neighbour_pairs", static_cast<double>(state_.pairs.size())}};
+                 {"neighbour_pairs", static_cast<double>(state_.pair_partner.size())}};
     return out;
 }
 

@@ -8,6 +8,17 @@
 //
 // What is fixed for a run is in MdParams; everything that evolves is in MdState, a plain
 // aggregate (checkpoints, the Python binding and tests save, restore and compare it).
+//
+// Threads (OpenMP) share the force loop, the integrator and the neighbour search, and the
+// results are the same to the bit for any number of them: every floating-point sum has an
+// order fixed by the bead order alone. A bead's acceleration is gravity plus its pair
+// contributions in the order of the pair list, then its wall contributions in face order;
+// the contact energy is summed over fixed blocks of beads (md_energy_block), the block sums
+// in block order. md_engine.cpp ("Threads") describes how the sweep keeps that order.
+//
+// Beads are stored in the order of the neighbour grid's cells (MdOptions::reorder_interval),
+// MdState::order mapping storage to input order; snapshot(), diameters() and every other
+// output are in input order.
 #include "vibrobed/contact/contact_model.hpp"
 #include "vibrobed/core/cancel.hpp"
 #include "vibrobed/core/periodic_domain.hpp"
@@ -38,7 +49,11 @@ double initial_speed_bound(const ParticleState<Dim>& init, double gravity);
 /// the lid.
 template <int Dim> inline constexpr int md_wall_faces = 2 * Dim;
 
-/// Everything fixed for a run.
+/// Beads per block of the contact-energy sum (the sum is the block sums in block order; a
+/// bed of at most this many beads sums in pair order, then wall order).
+inline constexpr std::size_t md_energy_block = 256;
+
+/// Everything fixed for a run. Per-bead arrays are in input order.
 template <int Dim> struct MdParams {
     Scenario scenario;
     MdOptions options;
@@ -56,8 +71,9 @@ template <int Dim> struct MdParams {
     bool integrate_spin = false;
 };
 
-/// Everything that evolves. Flat arrays hold bead i's components at [i * Dim + c] (positions)
-/// and [i * S + c] (spins, S = spin_components<Dim>).
+/// Everything that evolves. Beads are stored in the order `order` says (storage position k
+/// holds input bead order[k]); flat arrays hold the bead at storage position k at
+/// [k * Dim + c] (positions) and [k * S + c] (spins, S = spin_components<Dim>).
 template <int Dim> struct MdState {
     std::uint64_t step = 0;
     /// Gear-5: r[k] = dt^k/k! d^k x/dt^k predicted for the next step (the state at time() is
@@ -72,10 +88,19 @@ template <int Dim> struct MdState {
     /// The plate's sin and cos of omega t at step plate_step (exact rotation recurrence).
     double plate_sin = 0.0, plate_cos = 1.0;
     std::uint64_t plate_step = 0;
-    /// Positions at the last neighbour-list build (flat) and the list, sorted by (i, j).
+    /// Storage position -> input index of the bead (a permutation of 0..N-1; empty = the
+    /// identity). Changed only at a neighbour-list build (MdOptions::reorder_interval).
+    std::vector<std::uint32_t> order;
+    /// Positions at the last neighbour-list build (flat).
     std::vector<double> reference;
-    std::vector<NeighbourPair<Dim>> pairs;
-    /// Per pair: in contact at the last force evaluation; tangential spring [m] (friction).
+    /// The neighbour list, a half list in compressed rows over storage positions: bead k's
+    /// partners l > k, increasing, are pair_partner[pair_start[k] .. pair_start[k + 1]) (N + 1
+    /// entries), pair q's periodic image is pair_image[q] (md/cell_list.hpp: image_shifts;
+    /// separation r_k - r_l + shift). Pair q is "pair q" below.
+    std::vector<std::uint32_t> pair_start, pair_partner;
+    std::vector<std::uint8_t> pair_image;
+    /// Per pair: in contact at the last force evaluation; tangential spring [m] (friction)
+    /// of bead k relative to l.
     std::vector<std::uint8_t> pair_contact;
     std::vector<Vec<Dim>> pair_spring;
     /// Per bead: bits of the faces (md_wall_faces) it touched; per bead and face the
@@ -94,7 +119,8 @@ template <int Dim> class MdEngine {
 
     /// options.timestep must be > 0 (see md_resolve_timestep).
     MdEngine(const Scenario& scenario, const MdOptions& options, const ParticleState<Dim>& init);
-    /// Resumes from a saved state (same scenario and options as the engine that produced it).
+    /// Resumes from a saved state (same scenario and options as the engine that produced it;
+    /// options.threads may differ).
     MdEngine(const Scenario& scenario, const MdOptions& options, const ParticleState<Dim>& init,
              MdState<Dim> state);
 
@@ -110,6 +136,9 @@ template <int Dim> class MdEngine {
     [[nodiscard]] EngineStats stats() const;
     [[nodiscard]] std::size_t size() const { return params_.n; }
     [[nodiscard]] std::uint64_t neighbour_list_builds() const { return state_.builds; }
+    /// Threads the current neighbour list is split among (at most options.threads; fewer for
+    /// small beds). Changes no result.
+    [[nodiscard]] std::size_t threads() const { return part_.ranges; }
     /// Diameters [m] in input order (stable storage for views).
     [[nodiscard]] const std::vector<double>& diameters() const { return params_.diameter; }
     /// Restarts the record of the largest penetration (stats().max_overlap).
@@ -121,24 +150,104 @@ template <int Dim> class MdEngine {
     [[nodiscard]] const MdParams<Dim>& params() const { return params_; }
 
   private:
-    void step_impl();
+    static constexpr int S = spin_components<Dim>;
+    /// What the integrator does with a bead once its acceleration is complete.
+    enum class Finish { none, gear5, verlet };
+    /// The state a force evaluation reads: flat positions, velocities * vscale and spins *
+    /// vscale, the plate at height zp [m] moving at vp [m/s]; update: the contact histories
+    /// advance by one time step.
+    struct Motion {
+        const double* pos;
+        const double* vel;
+        const double* spin;
+        double vscale;
+        double zp, vp;
+        bool update;
+    };
+    /// Per-bead constants in storage order (params_ has them in input order).
+    struct Beads {
+        std::vector<double> diameter, radius, mass, inv_mass, inv_inertia;
+        std::vector<ContactCoefficients> wall;
+    };
+    /// A pair's result kept for a bead whose sum waits for other threads' pairs.
+    struct PairResult {
+        Vec<Dim> force{};
+        Spin<Dim> torque_i{}, torque_j{};
+    };
+    /// A deferred bead's wall forces [N] and torques [N m], per face touched in face order,
+    /// kept until its pair sum is complete.
+    struct WallResult {
+        int count = 0;
+        std::array<Vec<Dim>, md_wall_faces<Dim>> force{};
+        std::array<Spin<Dim>, md_wall_faces<Dim>> torque{};
+    };
+    /// Where a bead's wall contributions go: added to its accelerations acc[0..Dim) and
+    /// ang_acc[0..S) (nullptr without torques), or, with kept set, kept.
+    struct WallSink {
+        double* acc;
+        double* ang_acc;
+        WallResult* kept;
+    };
+    static constexpr std::uint32_t kNone = 0xffffffffu;
+    /// How the beads are split among threads for the current neighbour list (md_engine.cpp,
+    /// "Threads"): range t is [begin[t], begin[t + 1]). A bead that rows of another range
+    /// touch is deferred: its sum is gathered from slots after a barrier.
+    struct Partition {
+        std::size_t ranges = 1;
+        std::vector<std::size_t> begin;
+        /// Per bead: its number among the deferred beads, or kNone.
+        std::vector<std::uint32_t> deferred;
+        /// Per bead: the slot of the first pair of its row when the row's results are kept
+        /// (it belongs to or touches a deferred bead), or kNone.
+        std::vector<std::uint32_t> row_slot;
+        /// The deferred beads, range by range in bead order; range t's are
+        /// deferred_beads[deferred_begin[t] .. deferred_begin[t + 1]).
+        std::vector<std::size_t> deferred_begin;
+        std::vector<std::uint32_t> deferred_beads;
+        /// Deferred bead d's pairs (i, bead) with i < bead, in pair order: pair numbers
+        /// lower_pair and slots lower_slot [lower_start[d] .. lower_start[d + 1]).
+        std::vector<std::uint32_t> lower_start, lower_pair, lower_slot;
+        std::size_t slots = 0;
+    };
+    /// What one range's sweep adds up (order-free: maxima and counts).
+    struct alignas(64) RangeResult {
+        double max_overlap = 0.0, max_displacement = 0.0;
+        std::uint64_t new_pairs = 0, plate_hits = 0, wall_hits = 0;
+    };
+
     template <class Law> void step_with(const Law& law);
-    /// Largest |x_k - x_k,ref| over coordinates since the last neighbour-list build [m].
-    [[nodiscard]] double max_displacement(const double* pos) const;
+    /// Force evaluation at m with the integrator's work F on each bead once its acceleration
+    /// is complete; returns the largest |x_k - x_k,ref| over coordinates afterwards [m]
+    /// (gear5, verlet).
+    template <Finish F, class Law> double force_pass(const Law& law, const Motion& m);
+    /// Phase 1 of range t: its pairs and walls, and the integrator's work on its beads that
+    /// are not deferred.
+    template <Finish F, class Law>
+    void sweep_range(const Law& law, const Motion& m, std::size_t t, RangeResult& out);
+    /// Phase 2 of range t: completes and finishes its deferred beads.
+    template <Finish F, class Law>
+    void finish_deferred(const Law& law, std::size_t t, RangeResult& out);
+    /// The integrator's work on beads [b0, b1); returns their largest displacement [m].
+    template <Finish F, class Law> double finish_beads(std::size_t b0, std::size_t b1);
+    /// Bead k's contacts with the walls, the lid and the plate, in face order, into sink;
+    /// returns the bits of the faces touched.
+    template <class Law>
+    std::uint8_t walls_of(const Law& law, const Motion& m, std::size_t k, double& elastic,
+                          double& max_overlap, WallSink& sink);
+    /// Bead k's contact with a wall face (inward normal sign * e_axis, the face moving with
+    /// face_vz [m/s] along z) into sink; returns its bit.
+    template <class Law>
+    std::uint8_t wall_contact(const Law& law, const Motion& m, std::size_t k, int face, int axis,
+                              double sign, double overlap, double face_vz, double& elastic,
+                              double& max_overlap, WallSink& sink);
     void build_neighbours();
-    /// Fills acc and ang_acc for positions pos, velocities vel * vscale and spins
-    /// spin * vscale (flat arrays), the plate at height zp [m] moving at vp [m/s]; update:
-    /// the contact histories advance by one time step.
-    template <class Law>
-    void compute_forces(const Law& law, double zp, double vp, const double* pos,
-                        const double* vel, const double* spin, double vscale, bool update);
-    /// Adds the force and torque of bead i's contact with a wall face (inward normal
-    /// sign * e_axis, the face moving with face_vz [m/s] along z) and returns its bit.
-    template <class Law>
-    std::uint8_t wall_contact(const Law& law, std::size_t i, int face, int axis, double sign,
-                              double overlap, double face_vz, const double* vel,
-                              const double* spin, double vscale, bool update, double& elastic,
-                              double& max_overlap);
+    /// Permutes every per-bead array into cell order (MdOptions::reorder_interval) and the
+    /// previous neighbour list's pairs with them (kept for the history hand-over).
+    void reorder();
+    /// Splits the beads among threads for the current list.
+    void make_partition();
+    /// Per-bead constants in storage order from params_ and state_.order.
+    void make_beads();
     /// Plate height and velocity at step index k.
     void plate_at_step(std::uint64_t k, double& zp, double& vp);
     void check_state() const;
@@ -146,8 +255,19 @@ template <int Dim> class MdEngine {
     MdParams<Dim> params_;
     MdState<Dim> state_;
     MdContactLaw law_;
-    CellList<Dim> cells_;                     ///< scratch of the neighbour search
-    std::vector<Vec<Dim>> search_positions_;  ///< scratch
+    std::size_t threads_ = 1; ///< threads requested (options.threads resolved)
+    Beads beads_;
+    Partition part_;
+    std::array<Vec<Dim>, image_codes<Dim>> shifts_{};
+    std::vector<PairResult> slots_;
+    std::vector<WallResult> deferred_walls_;
+    std::vector<RangeResult> range_results_;
+    std::vector<double> block_energy_;
+    CellList<Dim> cells_; ///< scratch of the neighbour search
+    /// Scratch: the previous list during a build.
+    std::vector<std::uint32_t> old_start_, old_partner_;
+    std::vector<std::uint8_t> old_contact_;
+    std::vector<Vec<Dim>> old_spring_;
     const CancelToken* cancel_ = nullptr;
 };
 
