@@ -34,11 +34,15 @@ struct CommonArgs {
     std::string scenario;
     std::string engine;
     std::vector<std::string> sets;
+    /// --threads (run only): run.threads, when given (the scenario reader checks it).
+    std::int64_t threads = 0;
+    bool threads_given = false;
 };
 
 RunConfig load(const CommonArgs& a) {
     std::vector<std::string> overrides = a.sets;
     if (!a.engine.empty()) overrides.push_back("engine=\"" + a.engine + "\"");
+    if (a.threads_given) overrides.push_back(fmt::format("run.threads={}", a.threads));
     return load_scenario_file(a.scenario, overrides);
 }
 
@@ -221,6 +225,9 @@ int main(int argc, char** argv) {
     run->add_option("--out", out_dir, "output directory (new or empty; default: a fresh "
                                       "<scenario>-<engine>.out[.N])");
     run->add_flag("--quiet", quiet, "no progress line");
+    auto* threads = run->add_option("--threads", run_args.threads,
+                                    "threads of the run (run.threads; 0 = every core, the "
+                                    "default); results do not depend on it");
     auto* check = app.add_subcommand("check", "validate a scenario and print derived parameters");
     add_common(check, check_args);
     check->add_flag("--json", json, "print JSON");
@@ -262,6 +269,7 @@ int main(int argc, char** argv) {
         std::cerr << "error: " << e.what() << '\n';
         return 2;
     }
+    run_args.threads_given = threads->count() > 0;
     try {
         if (*run) return cmd_run(run_args, out_dir, quiet);
         if (*check) return cmd_check(check_args, json);

@@ -38,6 +38,7 @@ inline constexpr RunIdNeutralKey run_id_neutral_keys[] = {
     {"output", "snapshot_interval", "0"},   // frames only: the sampler measures the same
     {"output", "trajectory", ""},           // the frames' file format
     {"output", "checkpoint_interval", ""},  // how often the state is saved
+    {"run", "threads", ""},                 // MD results are the same for any thread count
 };
 
 /// The resolved scenario as it enters the run id: every neutral key reset to its

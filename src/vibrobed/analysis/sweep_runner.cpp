@@ -45,7 +45,10 @@ RunRecord execute(const PlannedRun& p, const CancelToken* cancel) {
     r.started_at = utc_now_iso8601();
     RunCallbacks callbacks;
     callbacks.cancel = cancel;
-    const RunResult result = run_scenario(p.config, callbacks);
+    // One point per core: a point uses one thread unless run.threads says otherwise.
+    RunConfig config = p.config;
+    if (!config.run.threads) config.run.threads = 1;
+    const RunResult result = run_scenario(config, callbacks);
     r.finished_at = utc_now_iso8601();
     r.summary = make_summary(p.config, result);
     r.profile_csv = profile_csv(result.measurement, p.scenario);

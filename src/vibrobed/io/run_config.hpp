@@ -7,6 +7,7 @@
 #include "vibrobed/scenario/scenario.hpp"
 
 #include <cstddef>
+#include <optional>
 #include <string>
 
 namespace vibrobed {
@@ -22,6 +23,11 @@ struct RunSpec {
     std::size_t samples_per_cycle = 16;
     /// Cycle period T [s] when there is no drive frequency (e.g. a free gas); else 1/f.
     double cycle_period = 0.0;
+    /// Threads of the run (run.threads; MD: the force loop, the integrator and the neighbour
+    /// search; 0 = every core). Not given: every core for a single run, 1 for each point of
+    /// a sweep (which runs one point per core). Results do not depend on it, bit for bit, so
+    /// it stays out of the run id.
+    std::optional<std::size_t> threads;
 };
 
 /// Scenario keys [output].

@@ -426,7 +426,9 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         c.run.measure_cycles = r.count("measure_cycles", c.run.measure_cycles, 1);
         c.run.samples_per_cycle = r.count("samples_per_cycle", c.run.samples_per_cycle, 1);
         const auto cp = r.number("cycle_period");
-        r.finish({"transient_cycles", "measure_cycles", "samples_per_cycle", "cycle_period"});
+        if (r.has("threads")) c.run.threads = r.count("threads", 0, 0);
+        r.finish({"transient_cycles", "measure_cycles", "samples_per_cycle", "cycle_period",
+                  "threads"});
         if (cp) {
             if (s.drive.frequency > 0.0)
                 throw InputError(fmt::format("run.cycle_period = {}: not allowed with a drive "
@@ -578,6 +580,7 @@ nlohmann::json resolved_json(const RunConfig& c) {
                 {"measure_cycles", c.run.measure_cycles},
                 {"samples_per_cycle", c.run.samples_per_cycle}};
     if (!(s.drive.frequency > 0.0)) j["run"]["cycle_period"] = c.run.cycle_period;
+    if (c.run.threads) j["run"]["threads"] = *c.run.threads;
     j["output"] = {{"profile_bins", c.output.profile_bins},
                    {"profile_phases", c.output.profile_all_phases ? "all" : "zero"},
                    {"snapshot_interval", c.output.snapshot_interval},

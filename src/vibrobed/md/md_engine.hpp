@@ -51,7 +51,7 @@ template <int Dim> inline constexpr int md_wall_faces = 2 * Dim;
 
 /// Beads per block of the contact-energy sum (the sum is the block sums in block order; a
 /// bed of at most this many beads sums in pair order, then wall order).
-inline constexpr std::size_t md_energy_block = 256;
+inline constexpr std::size_t md_energy_block = 64;
 
 /// Everything fixed for a run. Per-bead arrays are in input order.
 template <int Dim> struct MdParams {

@@ -124,6 +124,7 @@ SamplingPlan sampling_plan(const RunConfig& c) {
 
 MdOptions resolved_md_options(const RunConfig& c) {
     MdOptions o = c.md;
+    o.threads = c.run.threads.value_or(0);
     o.timestep = md_resolve_timestep(c.scenario, c.md, sample_interval(c), initial_speed_bound_of(c));
     return o;
 }

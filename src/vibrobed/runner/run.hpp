@@ -61,7 +61,8 @@ void preflight(const RunConfig& config);
 SamplingPlan sampling_plan(const RunConfig& config);
 
 /// The MD options run_scenario uses: md.timestep resolved (t_c/50 when 0, reduced to a
-/// divisor of the sample interval; md_resolve_timestep).
+/// divisor of the sample interval; md_resolve_timestep) and the threads from run.threads
+/// (every core when not given).
 MdOptions resolved_md_options(const RunConfig& config);
 
 /// Derived parameters of a configuration, without running (vibrobed check).
