@@ -1,5 +1,7 @@
 #include "vibrobed/md/cell_list.hpp"
 
+#include "vibrobed/md/parallel_for.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -95,15 +97,13 @@ void CellList<Dim>::find_rows(const double* pos, std::size_t n, const double* di
     // Rows, block by block.
     const std::size_t nblocks = (n + kSearchBlock - 1) / kSearchBlock;
     blocks_.resize(std::max(blocks_.size(), nblocks));
-    const auto nb = static_cast<long>(nblocks);
-#pragma omp parallel for num_threads(static_cast<int>(threads)) schedule(dynamic, 1) if (threads > 1)
-    for (long b = 0; b < nb; ++b) {
-        Block& blk = blocks_[static_cast<std::size_t>(b)];
+    parallel_for_dynamic(threads, nblocks, [&](std::size_t b) {
+        Block& blk = blocks_[b];
         blk.partner.clear();
         blk.image.clear();
         blk.length.clear();
         std::vector<std::pair<std::uint32_t, std::uint8_t>> row;
-        const std::size_t i0 = static_cast<std::size_t>(b) * kSearchBlock;
+        const std::size_t i0 = b * kSearchBlock;
         const std::size_t i1 = std::min(n, i0 + kSearchBlock);
         for (std::size_t i = i0; i < i1; ++i) {
             row.clear();
@@ -136,7 +136,7 @@ void CellList<Dim>::find_rows(const double* pos, std::size_t n, const double* di
             }
             blk.length.push_back(static_cast<std::uint32_t>(row.size()));
         }
-    }
+    });
     // Join the blocks in order.
     std::vector<std::size_t> offset(nblocks + 1, 0);
     for (std::size_t b = 0; b < nblocks; ++b) {
@@ -152,14 +152,13 @@ void CellList<Dim>::find_rows(const double* pos, std::size_t n, const double* di
     start[n] = static_cast<std::uint32_t>(offset[nblocks]);
     partner.resize(offset[nblocks]);
     image.resize(offset[nblocks]);
-#pragma omp parallel for num_threads(static_cast<int>(threads)) schedule(static) if (threads > 1)
-    for (long b = 0; b < nb; ++b) {
-        const Block& blk = blocks_[static_cast<std::size_t>(b)];
+    parallel_for(threads, nblocks, [&](std::size_t b) {
+        const Block& blk = blocks_[b];
         std::copy(blk.partner.begin(), blk.partner.end(),
-                  partner.begin() + static_cast<std::ptrdiff_t>(offset[static_cast<std::size_t>(b)]));
+                  partner.begin() + static_cast<std::ptrdiff_t>(offset[b]));
         std::copy(blk.image.begin(), blk.image.end(),
-                  image.begin() + static_cast<std::ptrdiff_t>(offset[static_cast<std::size_t>(b)]));
-    }
+                  image.begin() + static_cast<std::ptrdiff_t>(offset[b]));
+    });
 }
 
 template <int Dim>

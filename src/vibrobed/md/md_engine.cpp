@@ -4,6 +4,7 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/fp_env.hpp"
 #include "vibrobed/md/gear5.hpp"
+#include "vibrobed/md/parallel_for.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -229,17 +230,14 @@ namespace {
 /// v[k * stride .. (k + 1) * stride) = old v[perm[k] * stride ..], for every storage position k.
 template <class T>
 void permute_beads(std::vector<T>& v, std::size_t stride, const std::vector<std::uint32_t>& perm,
-                   int threads) {
+                   std::size_t threads) {
     const std::size_t n = perm.size();
     if (v.size() != n * stride || stride == 0) return;
     std::vector<T> out(v.size());
-    const auto nl = static_cast<long>(n);
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
-    for (long k = 0; k < nl; ++k) {
-        const std::size_t from = perm[static_cast<std::size_t>(k)] * stride;
-        for (std::size_t c = 0; c < stride; ++c)
-            out[static_cast<std::size_t>(k) * stride + c] = v[from + c];
-    }
+    parallel_for(threads, n, [&](std::size_t k) {
+        const std::size_t from = perm[k] * stride;
+        for (std::size_t c = 0; c < stride; ++c) out[k * stride + c] = v[from + c];
+    });
     v.swap(out);
 }
 
@@ -253,13 +251,20 @@ template <int Dim> void MdEngine<Dim>::build_neighbours() {
     const std::size_t work = std::min(threads_, std::max<std::size_t>(
                                                     1, n / std::max<std::size_t>(
                                                                1, p.options.min_beads_per_thread)));
-    const int nt = static_cast<int>(work);
+    const std::size_t nt = work;
     const auto ndl = static_cast<long>(nd);
-    // A non-finite or absurdly distant bead never reaches the cell search.
-    long bad = ndl;
-#pragma omp parallel for num_threads(nt) reduction(min : bad) schedule(static) if (nt > 1)
-    for (long m = 0; m < ndl; ++m)
-        if (!(std::abs(st.r[0][static_cast<std::size_t>(m)]) < kPositionLimit)) bad = std::min(bad, m);
+    // A non-finite or absurdly distant bead never reaches the cell search (the first such
+    // coordinate is reported).
+    std::vector<long> first_bad(nt, ndl);
+    parallel_for(nt, nt, [&](std::size_t t) {
+        const std::size_t m0 = t * nd / nt, m1 = (t + 1) * nd / nt;
+        for (std::size_t m = m0; m < m1; ++m)
+            if (!(std::abs(st.r[0][m]) < kPositionLimit)) {
+                first_bad[t] = static_cast<long>(m);
+                break;
+            }
+    });
+    const long bad = *std::min_element(first_bad.begin(), first_bad.end());
     if (bad < ndl) {
         const auto m = static_cast<std::size_t>(bad);
         throw SimulationError(fmt::format(
@@ -271,11 +276,10 @@ template <int Dim> void MdEngine<Dim>::build_neighbours() {
     // Wrap periodic coordinates into [0, period).
     if (p.domain.any_periodic()) {
         double* x = st.r[0].data();
-#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-        for (long m = 0; m < ndl; ++m) {
-            const int k = static_cast<int>(static_cast<std::size_t>(m) % Dim);
-            x[m] = p.domain.wrap(k, x[m]);
-        }
+        parallel_for(nt, nt, [&](std::size_t t) {
+            for (std::size_t m = t * nd / nt; m < (t + 1) * nd / nt; ++m)
+                x[m] = p.domain.wrap(static_cast<int>(m % Dim), x[m]);
+        });
     }
     // The previous list, for the history hand-over.
     old_start_.swap(st.pair_start);
@@ -294,10 +298,7 @@ template <int Dim> void MdEngine<Dim>::build_neighbours() {
     const bool springs = p.contact.frictional;
     if (springs) st.pair_spring.assign(np, Vec<Dim>{});
     if (old_start_.size() == n + 1) {
-        const auto nl = static_cast<long>(n);
-#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-        for (long il = 0; il < nl; ++il) {
-            const auto i = static_cast<std::size_t>(il);
+        parallel_for(nt, n, [&](std::size_t i) {
             std::uint32_t o = old_start_[i];
             const std::uint32_t oe = old_start_[i + 1];
             for (std::uint32_t q = st.pair_start[i]; q < st.pair_start[i + 1] && o < oe; ++q) {
@@ -308,7 +309,7 @@ template <int Dim> void MdEngine<Dim>::build_neighbours() {
                     if (springs) st.pair_spring[q] = old_spring_[o];
                 }
             }
-        }
+        });
     }
     ++st.builds;
     make_partition();
@@ -319,8 +320,8 @@ template <int Dim> void MdEngine<Dim>::reorder() {
     MdState<Dim>& st = state_;
     const auto& p = params_;
     const std::size_t n = p.n;
-    const int nt = static_cast<int>(std::min(threads_, std::max<std::size_t>(
-        1, n / std::max<std::size_t>(1, p.options.min_beads_per_thread))));
+    const std::size_t nt = std::min(threads_, std::max<std::size_t>(
+        1, n / std::max<std::size_t>(1, p.options.min_beads_per_thread)));
     std::vector<std::uint32_t> perm;
     const double dmax = *std::max_element(beads_.diameter.begin(), beads_.diameter.end());
     cells_.cell_order(st.r[0].data(), n, dmax + p.skin, p.domain, perm);
@@ -397,6 +398,19 @@ template <int Dim> void MdEngine<Dim>::make_partition() {
     pt.slots = 0;
     range_results_.assign(ranges, RangeResult{});
     deferred_walls_.clear();
+    // How far each block's rows reach (their accelerations must start from gravity before
+    // the block's rows add to them), within the block's range.
+    pt.block_reach.resize(blocks);
+    for (std::size_t t = 0; t < ranges; ++t)
+        for (std::size_t b = pt.begin[t]; b < pt.begin[t + 1]; b += md_energy_block) {
+            const std::size_t e = std::min(b + md_energy_block, pt.begin[t + 1]);
+            std::size_t reach = e;
+            for (std::size_t i = b; i < e; ++i)
+                if (st.pair_start[i + 1] > st.pair_start[i])
+                    reach = std::max<std::size_t>(reach, st.pair_partner[st.pair_start[i + 1] - 1] + 1);
+            pt.block_reach[b / md_energy_block] =
+                static_cast<std::uint32_t>(std::min(reach, pt.begin[t + 1]));
+        }
     if (ranges == 1) {
         slots_.clear();
         return;
@@ -506,7 +520,7 @@ double MdEngine<Dim>::force_pass(const Law& law, const Motion& m) {
     const std::size_t ranges = part_.ranges;
     for (auto& r : range_results_) r = RangeResult{};
     if (ranges == 1) {
-        sweep_range<F>(law, m, 0, range_results_[0]);
+        sweep_range<F, false>(law, m, 0, range_results_[0]);
     } else {
 #pragma omp parallel num_threads(static_cast<int>(ranges))
         {
@@ -514,7 +528,7 @@ double MdEngine<Dim>::force_pass(const Law& law, const Motion& m) {
             const auto threads = static_cast<std::size_t>(omp_get_num_threads());
             const auto id = static_cast<std::size_t>(omp_get_thread_num());
             for (std::size_t t = id; t < ranges; t += threads)
-                sweep_range<F>(law, m, t, range_results_[t]);
+                sweep_range<F, true>(law, m, t, range_results_[t]);
 #pragma omp barrier
             for (std::size_t t = id; t < ranges; t += threads)
                 finish_deferred<F>(law, t, range_results_[t]);
@@ -536,7 +550,7 @@ double MdEngine<Dim>::force_pass(const Law& law, const Motion& m) {
 }
 
 template <int Dim>
-template <typename MdEngine<Dim>::Finish F, class Law>
+template <typename MdEngine<Dim>::Finish F, bool Split, class Law>
 void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
                                 RangeResult& out) {
     MdState<Dim>& st = state_;
@@ -570,6 +584,9 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
     const std::uint32_t* const row_slot = pt.row_slot.data();
     const ContactCoefficients pair_coefficients = p.contact.pair;
     const auto plate_bit = static_cast<std::uint8_t>(1u << (2 * (Dim - 1)));
+    const auto& box = p.scenario.box;
+    const WallFrame frame{radius,          inv_mass,         inv_inertia,      box.width,
+                          box.height,      !box.periodic_sides(), box.has_plate(), box.has_lid()};
     typename Law::template History<Dim> no_history{};
     double max_ov = 0.0;
     std::uint64_t new_pair = 0, plate_hits = 0, wall_hits = 0;
@@ -630,40 +647,41 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
     };
     for (std::size_t b = b0; b < b1; b += md_energy_block) {
         const std::size_t e = std::min(b + md_energy_block, b1);
+        for (const std::size_t reach = pt.block_reach[b / md_energy_block]; mark < reach; ++mark)
+            start_bead(mark);
         double energy = 0.0;
-        // Rows of the block (one loop, so that every pair runs the same code). Contributions
-        // to beads that are not deferred are added as they come, in pair order; a row that
+        // The block's pairs in pair order (one loop over pairs, the row found as it goes, so
+        // that an empty row costs next to nothing and every pair runs the same code).
+        // Contributions to beads that are not deferred are added as they come; a row that
         // belongs to or touches a deferred bead keeps its results in slots as well.
-        for (std::size_t i = b; i < e; ++i) {
-            const std::uint32_t q0 = start[i], q1 = start[i + 1];
-            const bool own = deferred[i] == kNone;
-            const std::uint32_t slot = row_slot[i];
-            std::size_t need = i + 1;
-            if (q1 > q0)
-                need = std::max<std::size_t>(need,
-                                             std::min<std::size_t>(partner[q1 - 1], b1 - 1) + 1);
-            while (mark < need) start_bead(mark++);
-            for (std::uint32_t q = q0; q < q1; ++q) {
-                ContactResult<Dim> res;
-                if (!pair(i, q, res, energy)) continue;
-                if (slot != kNone) slots[slot + (q - q0)] = {res.force, res.torque_i, res.torque_j};
-                if (own) {
-                    for (int k = 0; k < Dim; ++k)
-                        a[i * Dim + k] = mul_add(res.force[k], inv_mass[i], a[i * Dim + k]);
-                    if constexpr (torque)
-                        for (int c = 0; c < S; ++c)
-                            alpha[i * S + c] =
-                                mul_add(res.torque_i[c], inv_inertia[i], alpha[i * S + c]);
-                }
-                const std::size_t j = partner[q];
-                if (deferred[j] == kNone) {
-                    for (int k = 0; k < Dim; ++k)
-                        a[j * Dim + k] = mul_add(-res.force[k], inv_mass[j], a[j * Dim + k]);
-                    if constexpr (torque)
-                        for (int c = 0; c < S; ++c)
-                            alpha[j * S + c] =
-                                mul_add(res.torque_j[c], inv_inertia[j], alpha[j * S + c]);
-                }
+        std::size_t row = b;
+        const std::uint32_t qe = start[e];
+        for (std::uint32_t q = start[b]; q < qe; ++q) {
+            while (start[row + 1] <= q) ++row;
+            const std::size_t i = row;
+            ContactResult<Dim> res;
+            if (!pair(i, q, res, energy)) continue;
+            bool own = true;
+            if constexpr (Split) {
+                const std::uint32_t slot = row_slot[i];
+                if (slot != kNone)
+                    slots[slot + (q - start[i])] = {res.force, res.torque_i, res.torque_j};
+                own = deferred[i] == kNone;
+            }
+            if (own) {
+                for (int k = 0; k < Dim; ++k)
+                    a[i * Dim + k] = mul_add(res.force[k], inv_mass[i], a[i * Dim + k]);
+                if constexpr (torque)
+                    for (int c = 0; c < S; ++c)
+                        alpha[i * S + c] = mul_add(res.torque_i[c], inv_inertia[i], alpha[i * S + c]);
+            }
+            const std::size_t j = partner[q];
+            if (!Split || deferred[j] == kNone) {
+                for (int k = 0; k < Dim; ++k)
+                    a[j * Dim + k] = mul_add(-res.force[k], inv_mass[j], a[j * Dim + k]);
+                if constexpr (torque)
+                    for (int c = 0; c < S; ++c)
+                        alpha[j * S + c] = mul_add(res.torque_j[c], inv_inertia[j], alpha[j * S + c]);
             }
         }
         // Walls, lid and plate: partners of infinite mass, the same law with the bead's own
@@ -671,11 +689,12 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
         // that touch nothing.
         for (std::size_t i = b; i < e; ++i) {
             WallSink sink{a + i * Dim, torque ? alpha + i * S : nullptr, nullptr};
-            if (deferred[i] != kNone) {
-                sink.kept = &deferred_walls_[deferred[i]];
-                sink.kept->count = 0;
-            }
-            const std::uint8_t flags = walls_of(law, m, i, energy, max_ov, sink);
+            if constexpr (Split)
+                if (deferred[i] != kNone) {
+                    sink.kept = &deferred_walls_[deferred[i]];
+                    sink.kept->count = 0;
+                }
+            const std::uint8_t flags = walls_of(law, m, frame, i, energy, max_ov, sink);
             const auto started = static_cast<std::uint8_t>(flags & ~touching[i]);
             if (started) {
                 plate_hits += (started & plate_bit) ? 1 : 0;
@@ -686,6 +705,10 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
         }
         block_energy_[b / md_energy_block] = energy;
         // The integrator on the beads that are not deferred, run by run.
+        if constexpr (!Split) {
+            out.max_displacement = std::max(out.max_displacement, finish_beads<F, Law>(b, e));
+            continue;
+        }
         for (std::size_t i = b; i < e;) {
             if (deferred[i] != kNone) {
                 ++i;
@@ -801,42 +824,57 @@ double MdEngine<Dim>::finish_beads(std::size_t b0, std::size_t b1) {
 
 template <int Dim>
 template <class Law>
-std::uint8_t MdEngine<Dim>::walls_of(const Law& law, const Motion& m, std::size_t i,
-                                     double& elastic, double& max_ov, WallSink& sink) {
-    const auto& box = params_.scenario.box;
-    const bool plate = box.has_plate();
-    const bool lid = box.has_lid();
-    const bool walls = !box.periodic_sides();
-    const double L = box.width, H = box.height;
+std::uint8_t MdEngine<Dim>::walls_of(const Law& law, const Motion& m, const WallFrame& wf,
+                                     std::size_t i, double& elastic, double& max_ov,
+                                     WallSink& sink) {
+    const double L = wf.L, H = wf.H;
     const double* const pos = m.pos;
-    const double ri = beads_.radius[i];
+    const double ri = wf.radius[i];
     std::uint8_t flags = 0;
-    if (walls) {
+    // Adds a contact's result to the sink (kept per face for a deferred bead).
+    auto add = [&](int face, double overlap, const ContactResult<Dim>& res) {
+        if (sink.kept) {
+            const auto f = static_cast<std::size_t>(sink.kept->count++);
+            sink.kept->force[f] = res.force;
+            sink.kept->torque[f] = res.torque_i;
+        } else {
+            const double inv_m = wf.inv_mass[i];
+            for (int c = 0; c < Dim; ++c) sink.acc[c] = mul_add(res.force[c], inv_m, sink.acc[c]);
+            if constexpr (Law::has_torque) {
+                const double inv_i = wf.inv_inertia[i];
+                for (int c = 0; c < S; ++c)
+                    sink.ang_acc[c] = mul_add(res.torque_i[c], inv_i, sink.ang_acc[c]);
+            }
+        }
+        elastic += res.energy;
+        max_ov = std::max(max_ov, overlap);
+        flags |= static_cast<std::uint8_t>(1u << face);
+    };
+    if (wf.walls) {
         for (int k = 0; k < Dim - 1; ++k) {
             const double x = pos[i * Dim + k];
             if (x < ri)
-                flags |= wall_contact(law, m, i, 2 * k, k, 1.0, ri - x, 0.0, elastic, max_ov, sink);
+                add(2 * k, ri - x, wall_contact(law, m, i, 2 * k, k, 1.0, ri - x, 0.0));
             else if (x > L - ri)
-                flags |= wall_contact(law, m, i, 2 * k + 1, k, -1.0, x - (L - ri), 0.0, elastic,
-                                      max_ov, sink);
+                add(2 * k + 1, x - (L - ri),
+                    wall_contact(law, m, i, 2 * k + 1, k, -1.0, x - (L - ri), 0.0));
         }
     }
     const double z = pos[i * Dim + Dim - 1];
-    if (plate && z - m.zp < ri)
-        flags |= wall_contact(law, m, i, 2 * (Dim - 1), Dim - 1, 1.0, ri - (z - m.zp), m.vp,
-                              elastic, max_ov, sink);
-    if (lid && z > H - ri)
-        flags |= wall_contact(law, m, i, 2 * (Dim - 1) + 1, Dim - 1, -1.0, z - (H - ri), 0.0,
-                              elastic, max_ov, sink);
+    if (wf.plate && z - m.zp < ri)
+        add(2 * (Dim - 1), ri - (z - m.zp),
+            wall_contact(law, m, i, 2 * (Dim - 1), Dim - 1, 1.0, ri - (z - m.zp), m.vp));
+    if (wf.lid && z > H - ri)
+        add(2 * (Dim - 1) + 1, z - (H - ri),
+            wall_contact(law, m, i, 2 * (Dim - 1) + 1, Dim - 1, -1.0, z - (H - ri), 0.0));
     return flags;
 }
 
 template <int Dim>
 template <class Law>
-std::uint8_t MdEngine<Dim>::wall_contact(const Law&, const Motion& m, std::size_t i, int face,
-                                         int axis, double sign, double overlap, double face_vz,
-                                         double& elastic, double& max_overlap,
-                                         WallSink& sink) {
+ContactResult<Dim> MdEngine<Dim>::wall_contact(const Law&, const Motion& m, std::size_t i,
+                                               int face, int axis, double sign, double overlap,
+                                               double face_vz) {
     MdState<Dim>& st = state_;
     const auto& b = beads_;
     constexpr bool torque = Law::has_torque;
@@ -863,19 +901,7 @@ std::uint8_t MdEngine<Dim>::wall_contact(const Law&, const Motion& m, std::size_
         NoHistory h;
         res = Law::evaluate(cp, cm, b.wall[i], h, params_.dt, m.update);
     }
-    if (sink.kept) {
-        const auto f = static_cast<std::size_t>(sink.kept->count++);
-        sink.kept->force[f] = res.force;
-        sink.kept->torque[f] = res.torque_i;
-    } else {
-        for (int c = 0; c < Dim; ++c) sink.acc[c] = mul_add(res.force[c], b.inv_mass[i], sink.acc[c]);
-        if constexpr (torque)
-            for (int c = 0; c < S; ++c)
-                sink.ang_acc[c] = mul_add(res.torque_i[c], b.inv_inertia[i], sink.ang_acc[c]);
-    }
-    elastic += res.energy;
-    max_overlap = std::max(max_overlap, overlap);
-    return static_cast<std::uint8_t>(1u << face);
+    return res;
 }
 
 template <int Dim> void MdEngine<Dim>::step() {

@@ -208,6 +208,9 @@ template <int Dim> class MdEngine {
         /// lower_pair and slots lower_slot [lower_start[d] .. lower_start[d + 1]).
         std::vector<std::uint32_t> lower_start, lower_pair, lower_slot;
         std::size_t slots = 0;
+        /// Per block of md_energy_block beads: one past the last bead its rows touch (at
+        /// least the block's end, at most its range's end).
+        std::vector<std::uint32_t> block_reach;
     };
     /// What one range's sweep adds up (order-free: maxima and counts).
     struct alignas(64) RangeResult {
@@ -222,24 +225,36 @@ template <int Dim> class MdEngine {
     template <Finish F, class Law> double force_pass(const Law& law, const Motion& m);
     /// Phase 1 of range t: its pairs and walls, and the integrator's work on its beads that
     /// are not deferred.
-    template <Finish F, class Law>
+    /// Split: the beads are split among threads (else range 0 is every bead, none deferred).
+    template <Finish F, bool Split, class Law>
     void sweep_range(const Law& law, const Motion& m, std::size_t t, RangeResult& out);
     /// Phase 2 of range t: completes and finishes its deferred beads.
     template <Finish F, class Law>
     void finish_deferred(const Law& law, std::size_t t, RangeResult& out);
     /// The integrator's work on beads [b0, b1); returns their largest displacement [m].
     template <Finish F, class Law> double finish_beads(std::size_t b0, std::size_t b1);
+    /// What the wall tests read, copied into locals once per sweep (so that the stores of
+    /// the sweep do not make the compiler reload them for every bead): per-bead radii,
+    /// inverse masses and inertias in storage order; the box.
+    struct WallFrame {
+        const double* radius;
+        const double* inv_mass;
+        const double* inv_inertia;
+        double L, H;
+        bool walls, plate, lid;
+    };
     /// Bead k's contacts with the walls, the lid and the plate, in face order, into sink;
     /// returns the bits of the faces touched.
     template <class Law>
-    std::uint8_t walls_of(const Law& law, const Motion& m, std::size_t k, double& elastic,
-                          double& max_overlap, WallSink& sink);
+    [[gnu::always_inline]] inline std::uint8_t walls_of(const Law& law, const Motion& m,
+                                                        const WallFrame& wf, std::size_t k,
+                                                        double& elastic, double& max_overlap,
+                                                        WallSink& sink);
     /// Bead k's contact with a wall face (inward normal sign * e_axis, the face moving with
-    /// face_vz [m/s] along z) into sink; returns its bit.
+    /// face_vz [m/s] along z): the force on the bead, its torque and the energy stored.
     template <class Law>
-    std::uint8_t wall_contact(const Law& law, const Motion& m, std::size_t k, int face, int axis,
-                              double sign, double overlap, double face_vz, double& elastic,
-                              double& max_overlap, WallSink& sink);
+    ContactResult<Dim> wall_contact(const Law& law, const Motion& m, std::size_t k, int face,
+                                    int axis, double sign, double overlap, double face_vz);
     void build_neighbours();
     /// Permutes every per-bead array into cell order (MdOptions::reorder_interval) and the
     /// previous neighbour list's pairs with them (kept for the history hand-over).
