@@ -3,6 +3,7 @@
 // them keep the ids they had before those keys were left out (existing stores stay valid).
 #include "vibrobed/analysis/run_id.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
+#include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 
@@ -95,4 +96,25 @@ TEST(RunIdNeutralKeys, ASweepOverANeutralKeyRunsOnce) {
     ASSERT_EQ(plan.size(), 2u);
     EXPECT_NE(plan[0].run_id, plan[1].run_id);
     fs::remove_all(dir);
+}
+
+TEST(RunIdNeutralKeys, ThreadCountDoesNotChangeTheId) {
+    // MD results are the same to the bit for any thread count (tests/property/
+    // test_md_threads.cpp), so run.threads is neutral: a sweep resumed on a machine with
+    // another core count finds the runs it already has.
+    const std::string id = id_of({});
+    EXPECT_EQ(id, id_of({"run.threads=1"}));
+    EXPECT_EQ(id, id_of({"run.threads=0"}));
+    EXPECT_EQ(id, id_of({"run.threads=8"}));
+    // Not given: absent from the resolved scenario; given: recorded there.
+    EXPECT_FALSE(resolved_json(parse_scenario(kBed))["run"].contains("threads"));
+    EXPECT_EQ(resolved_json(parse_scenario(kBed, ".", {"run.threads=3"}))["run"]["threads"], 3);
+    EXPECT_EQ(parse_scenario(kBed, ".", {"run.threads=3"}).run.threads, 3u);
+    EXPECT_FALSE(parse_scenario(kBed).run.threads.has_value());
+    try {
+        (void)parse_scenario(kBed, ".", {"run.threads=-1"});
+        ADD_FAILURE() << "run.threads = -1 accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("run.threads = -1"), std::string::npos) << e.what();
+    }
 }

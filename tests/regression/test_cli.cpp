@@ -195,3 +195,22 @@ TEST_F(Cli, EveryExampleScenarioRunsBriefly) {
     }
     EXPECT_GE(n, 5);
 }
+
+TEST_F(Cli, ThreadsOptionSetsRunThreadsAndChangesNoResult) {
+    const auto sc = write("bed.toml", kSmallBed);
+    const auto a = run("run " + sc.string() + " --threads 2 --out " + (dir_ / "a").string());
+    ASSERT_EQ(a.status, 0) << a.err;
+    const auto b = run("run " + sc.string() + " --set run.threads=1 --out " + (dir_ / "b").string());
+    ASSERT_EQ(b.status, 0) << b.err;
+    auto ja = without_timings(nlohmann::json::parse(slurp(dir_ / "a" / "summary.json")));
+    auto jb = without_timings(nlohmann::json::parse(slurp(dir_ / "b" / "summary.json")));
+    EXPECT_EQ(ja["scenario"]["run"]["threads"], 2);
+    EXPECT_EQ(jb["scenario"]["run"]["threads"], 1);
+    ja["scenario"]["run"].erase("threads");
+    jb["scenario"]["run"].erase("threads");
+    EXPECT_EQ(ja.dump(), jb.dump());
+    const auto bad = run("run " + sc.string() + " --threads -1 --out " + (dir_ / "c").string());
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.err.find("run.threads = -1"), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir_ / "c"));
+}
