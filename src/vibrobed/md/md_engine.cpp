@@ -3,6 +3,7 @@
 #include "vibrobed/core/assert.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/fp_env.hpp"
+#include "vibrobed/md/cylinder_wall.hpp"
 #include "vibrobed/md/gear5.hpp"
 #include "vibrobed/md/parallel_for.hpp"
 
@@ -36,6 +37,13 @@ template <int Dim> double initial_speed_bound(const ParticleState<Dim>& init, do
 namespace {
 
 constexpr std::uint64_t kCancelCheckSteps = 256;
+
+/// The unit vector sign * e_axis: the inward normal of a flat wall or the plate.
+template <int Dim> constexpr Vec<Dim> axis_normal(int axis, double sign) {
+    Vec<Dim> n{};
+    n[static_cast<std::size_t>(axis)] = sign;
+    return n;
+}
 
 /// Positions farther than this from the origin [m] mean a bead has left any physical
 /// container; they are refused before they reach the neighbour search.
@@ -96,7 +104,7 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
         const bool vertical = (k == Dim - 1);
         p.domain.periodic[k] = vertical ? scenario.box.periodic_vertical()
                                         : scenario.box.periodic_sides();
-        p.domain.period[k] = vertical ? scenario.box.height : scenario.box.width;
+        p.domain.period[k] = vertical ? scenario.box.height : scenario.box.extent(k);
     }
     shifts_ = image_shifts(p.domain);
     p.skin = options.skin > 0.0 ? options.skin : 0.5 * scenario.particles.diameter;
@@ -585,8 +593,18 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
     const ContactCoefficients pair_coefficients = p.contact.pair;
     const auto plate_bit = static_cast<std::uint8_t>(1u << (2 * (Dim - 1)));
     const auto& box = p.scenario.box;
-    const WallFrame frame{radius,          inv_mass,         inv_inertia,      box.width,
-                          box.height,      !box.periodic_sides(), box.has_plate(), box.has_lid()};
+    WallFrame frame{};
+    frame.radius = radius;
+    frame.inv_mass = inv_mass;
+    frame.inv_inertia = inv_inertia;
+    frame.cylinder = Dim == 3 && box.cylinder();
+    frame.walls = !box.periodic_sides() && !frame.cylinder;
+    for (int k = 0; k < Dim - 1; ++k) frame.L[static_cast<std::size_t>(k)] = box.extent(k);
+    frame.H = box.height;
+    frame.axis = box.axis();
+    frame.R = box.radius;
+    frame.plate = box.has_plate();
+    frame.lid = box.has_lid();
     typename Law::template History<Dim> no_history{};
     double max_ov = 0.0;
     std::uint64_t new_pair = 0, plate_hits = 0, wall_hits = 0;
@@ -827,7 +845,7 @@ template <class Law>
 std::uint8_t MdEngine<Dim>::walls_of(const Law& law, const Motion& m, const WallFrame& wf,
                                      std::size_t i, double& elastic, double& max_ov,
                                      WallSink& sink) {
-    const double L = wf.L, H = wf.H;
+    const double H = wf.H;
     const double* const pos = m.pos;
     const double ri = wf.radius[i];
     std::uint8_t flags = 0;
@@ -850,36 +868,58 @@ std::uint8_t MdEngine<Dim>::walls_of(const Law& law, const Motion& m, const Wall
         max_ov = std::max(max_ov, overlap);
         flags |= static_cast<std::uint8_t>(1u << face);
     };
+    // Side walls: at x_k = 0 and x_k = L_k along every horizontal axis (the box's width and
+    // depth), or, for a cylinder, the curved wall as the plane tangent at the contact point
+    // (md/cylinder_wall.hpp) on face 0's bit (a cylinder has no flat side faces).
     if (wf.walls) {
         for (int k = 0; k < Dim - 1; ++k) {
             const double x = pos[i * Dim + k];
+            const double L = wf.L[static_cast<std::size_t>(k)];
             if (x < ri)
-                add(2 * k, ri - x, wall_contact(law, m, i, 2 * k, k, 1.0, ri - x, 0.0));
+                add(2 * k, ri - x,
+                    wall_contact(law, m, i, 2 * k, axis_normal<Dim>(k, 1.0), ri - x, 0.0));
             else if (x > L - ri)
                 add(2 * k + 1, x - (L - ri),
-                    wall_contact(law, m, i, 2 * k + 1, k, -1.0, x - (L - ri), 0.0));
+                    wall_contact(law, m, i, 2 * k + 1, axis_normal<Dim>(k, -1.0), x - (L - ri),
+                                 0.0));
+        }
+    }
+    if constexpr (Dim == 3) {
+        // A bead with rho^2 clearly below (R - r)^2 cannot touch the curved wall: the square
+        // root (a fifth of a cylinder bed's step when taken for every bead) is left to the
+        // beads near it, where cylinder_wall_contact decides exactly (the margin 1e-12 keeps
+        // the decision, and so the results, those of the full test).
+        const double dx = pos[i * 3] - wf.axis, dy = pos[i * 3 + 1] - wf.axis;
+        const double inner = wf.R - ri;
+        if (wf.cylinder && (inner <= 0.0 || dx * dx + dy * dy >= inner * inner * (1.0 - 1e-12))) {
+            const Vec<3> r{{pos[i * 3], pos[i * 3 + 1], pos[i * 3 + 2]}};
+            const CylinderWallContact cw = cylinder_wall_contact(r, ri, wf.axis, wf.R);
+            if (cw.overlap > 0.0)
+                add(0, cw.overlap, wall_contact(law, m, i, 0, cw.normal, cw.overlap, 0.0));
         }
     }
     const double z = pos[i * Dim + Dim - 1];
     if (wf.plate && z - m.zp < ri)
         add(2 * (Dim - 1), ri - (z - m.zp),
-            wall_contact(law, m, i, 2 * (Dim - 1), Dim - 1, 1.0, ri - (z - m.zp), m.vp));
+            wall_contact(law, m, i, 2 * (Dim - 1), axis_normal<Dim>(Dim - 1, 1.0),
+                         ri - (z - m.zp), m.vp));
     if (wf.lid && z > H - ri)
         add(2 * (Dim - 1) + 1, z - (H - ri),
-            wall_contact(law, m, i, 2 * (Dim - 1) + 1, Dim - 1, -1.0, z - (H - ri), 0.0));
+            wall_contact(law, m, i, 2 * (Dim - 1) + 1, axis_normal<Dim>(Dim - 1, -1.0),
+                         z - (H - ri), 0.0));
     return flags;
 }
 
 template <int Dim>
 template <class Law>
 ContactResult<Dim> MdEngine<Dim>::wall_contact(const Law&, const Motion& m, std::size_t i,
-                                               int face, int axis, double sign, double overlap,
+                                               int face, const Vec<Dim>& normal, double overlap,
                                                double face_vz) {
     MdState<Dim>& st = state_;
     const auto& b = beads_;
     constexpr bool torque = Law::has_torque;
     ContactPoint<Dim> cp;
-    cp.normal[axis] = sign;
+    cp.normal = normal;
     cp.overlap = overlap;
     cp.lever_i = b.radius[i];
     cp.lever_j = 0.0;

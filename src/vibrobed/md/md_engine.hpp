@@ -45,8 +45,9 @@ template <int Dim>
 double initial_speed_bound(const ParticleState<Dim>& init, double gravity);
 
 /// Wall faces of the MD engine, as bit positions in MdState::wall_contact: 2k and 2k + 1 are
-/// the walls at x_k = 0 and x_k = L_k (k < Dim - 1), 2 (Dim - 1) the plate, 2 (Dim - 1) + 1
-/// the lid.
+/// the walls at x_k = 0 and x_k = L_k (k < Dim - 1; L_k the box's width or depth),
+/// 2 (Dim - 1) the plate, 2 (Dim - 1) + 1 the lid. A cylinder's curved wall uses face 0 (it
+/// has no flat side faces).
 template <int Dim> inline constexpr int md_wall_faces = 2 * Dim;
 
 /// Beads per block of the contact-energy sum (the sum is the block sums in block order; a
@@ -240,8 +241,12 @@ template <int Dim> class MdEngine {
         const double* radius;
         const double* inv_mass;
         const double* inv_inertia;
-        double L, H;
-        bool walls, plate, lid;
+        /// Extents of the horizontal axes (width, depth) and the lid's height [m].
+        std::array<double, (Dim > 1 ? Dim - 1 : 1)> L;
+        double H;
+        /// The cylinder's axis position (x = y = axis) and radius [m].
+        double axis, R;
+        bool walls, cylinder, plate, lid;
     };
     /// Bead k's contacts with the walls, the lid and the plate, in face order, into sink;
     /// returns the bits of the faces touched.
@@ -250,11 +255,13 @@ template <int Dim> class MdEngine {
                                                         const WallFrame& wf, std::size_t k,
                                                         double& elastic, double& max_overlap,
                                                         WallSink& sink);
-    /// Bead k's contact with a wall face (inward normal sign * e_axis, the face moving with
-    /// face_vz [m/s] along z): the force on the bead, its torque and the energy stored.
+    /// Bead k's contact with a wall face (unit normal from the wall to the bead, at the
+    /// contact point: sign * e_axis for a flat face, the tangent plane's for the cylinder;
+    /// the face moving with face_vz [m/s] along z): the force on the bead, its torque and
+    /// the energy stored.
     template <class Law>
     ContactResult<Dim> wall_contact(const Law& law, const Motion& m, std::size_t k, int face,
-                                    int axis, double sign, double overlap, double face_vz);
+                                    const Vec<Dim>& normal, double overlap, double face_vz);
     void build_neighbours();
     /// Permutes every per-bead array into cell order (MdOptions::reorder_interval) and the
     /// previous neighbour list's pairs with them (kept for the history hand-over).

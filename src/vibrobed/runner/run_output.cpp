@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 namespace vibrobed {
 
@@ -15,11 +16,12 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
     prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
     const fs::path dir(out_dir);
-    std::unique_ptr<TrajectoryWriter<2>> trajectory;
+    // A writer of the run's dimension (io/trajectory.hpp), fed with the runner's frames.
+    std::optional<AnyTrajectoryWriter> trajectory;
     if (c.output.snapshot_interval > 0)
-        trajectory = make_trajectory_writer<2>(c.output.trajectory, out_dir, trajectory_info(c));
+        trajectory.emplace(c.output.trajectory, out_dir, trajectory_info(c));
     RunCallbacks cb = callbacks;
-    cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
+    cb.frame = [&](const AnySnapshot& s, std::size_t cycle) {
         if (trajectory) trajectory->write(s, cycle);
         if (callbacks.frame) callbacks.frame(s, cycle);
     };
