@@ -31,6 +31,7 @@ py::dict timeseries_columns(const Measurement& m) {
     const auto n = static_cast<py::ssize_t>(m.cycles.size());
     py::array_t<std::int64_t> cycle(n), pair(n), wall(n), plate(n);
     py::array_t<double> time(n), h0(n), hmean(n), ek(n), ep(n), overlap(n);
+    bool counted = true, overlaps = true;
     for (py::ssize_t k = 0; k < n; ++k) {
         const auto& r = m.cycles[static_cast<std::size_t>(k)];
         cycle.mutable_at(k) = static_cast<std::int64_t>(r.cycle);
@@ -39,10 +40,16 @@ py::dict timeseries_columns(const Measurement& m) {
         hmean.mutable_at(k) = r.cycle_mean_height;
         ek.mutable_at(k) = r.kinetic_energy;
         ep.mutable_at(k) = r.potential_energy;
-        pair.mutable_at(k) = static_cast<std::int64_t>(r.collisions.pair);
-        wall.mutable_at(k) = static_cast<std::int64_t>(r.collisions.wall);
-        plate.mutable_at(k) = static_cast<std::int64_t>(r.collisions.plate);
-        overlap.mutable_at(k) = r.max_overlap;
+        // Engines that do not count collisions or overlaps leave them unset; their columns
+        // are then left out (below), as summary.json has null and timeseries.csv empty cells.
+        counted = counted && r.collisions.has_value();
+        overlaps = overlaps && r.max_overlap.has_value();
+        if (r.collisions) {
+            pair.mutable_at(k) = static_cast<std::int64_t>(r.collisions->pair);
+            wall.mutable_at(k) = static_cast<std::int64_t>(r.collisions->wall);
+            plate.mutable_at(k) = static_cast<std::int64_t>(r.collisions->plate);
+        }
+        if (r.max_overlap) overlap.mutable_at(k) = *r.max_overlap;
     }
     py::dict d;
     d["cycle"] = cycle;
@@ -51,10 +58,12 @@ py::dict timeseries_columns(const Measurement& m) {
     d["h_cm_cycle_mean"] = hmean;
     d["kinetic_energy"] = ek;
     d["potential_energy"] = ep;
-    d["pair_collisions"] = pair;
-    d["wall_collisions"] = wall;
-    d["plate_collisions"] = plate;
-    d["max_overlap"] = overlap;
+    if (counted) {
+        d["pair_collisions"] = pair;
+        d["wall_collisions"] = wall;
+        d["plate_collisions"] = plate;
+    }
+    if (overlaps) d["max_overlap"] = overlap;
     return d;
 }
 

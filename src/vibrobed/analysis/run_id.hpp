@@ -41,6 +41,7 @@ inline constexpr RunIdNeutralKey run_id_neutral_keys[] = {
     {"lammps", "ranks", ""},                // how many MPI ranks run LAMMPS
     {"lammps", "executable", ""},           // which LAMMPS binary
     {"lammps", "mpirun", ""},               // which MPI launcher
+    {"run", "threads", ""},                 // MD results are the same for any thread count
 };
 
 /// The resolved scenario as it enters the run id: every neutral key reset to its

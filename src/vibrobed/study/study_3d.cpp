@@ -256,7 +256,7 @@ bool fit_worthy(const RunRecord& r) {
     return o.alpha > 1.0 && o.delta_h > 0.0 && o.delta_h_mean > 0.0 && o.delta_h_error &&
            o.h_cm_mean_error && count_of(r) >= 0.9 * o.n_b &&
            (r.summary.engine == EngineKind::ed ||
-            (o.sigma.value_or(0.0) > 2.0 && o.max_overlap_over_d < 0.1));
+            (o.sigma.value_or(0.0) > 2.0 && o.max_overlap_over_d.value_or(1.0) < 0.1));
 }
 
 /// x of a record on the series' axis: A0 omega [m/s] or N.
@@ -436,7 +436,8 @@ StudyResult study_3d(const StudyOptions& o,
                                            {"delta_h_mean", ob.delta_h_mean},
                                            {"delta_h_mean_error", ob.h_cm_mean_error.value_or(0.0)},
                                            {"sigma", ob.sigma.value_or(0.0)},
-                                           {"max_overlap_over_d", ob.max_overlap_over_d},
+                                           {"max_overlap_over_d", ob.max_overlap_over_d ? nlohmann::json(*ob.max_overlap_over_d)
+                                                                          : nlohmann::json(nullptr)},
                                            {"fit_worthy", fit_worthy(r)}});
         }
     draw_figure({{"title", fmt::format("vibrobed study 3d{}: h_cm - h_cm0 of a 3D bed "
