@@ -29,7 +29,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ed/CMakeLists.txt)
   add_subdirectory(ed)
 endif()
 
-add_library(vibrobed_io STATIC io/scenario_toml.cpp io/writers.cpp)
+add_library(vibrobed_io STATIC io/scenario_toml.cpp io/text_file.cpp io/writers.cpp)
 target_link_libraries(vibrobed_io PUBLIC vibrobed_scenario vibrobed_observe nlohmann_json::nlohmann_json
                                   PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
 vibrobed_warnings(vibrobed_io)

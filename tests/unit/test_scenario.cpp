@@ -135,7 +135,12 @@ TEST(ScenarioToml, ResolvedJsonRoundTrips) {
     std::vector<std::string> sets;
     for (const auto& [table, body] : j.items()) {
         if (!body.is_object()) continue;
-        for (const auto& [k, v] : body.items()) sets.push_back(table + "." + k + "=" + v.dump());
+        for (const auto& [k, v] : body.items()) {
+            // With an open top the resolved height is 0 (unused; kept for stable run ids), a
+            // key the file may not give.
+            if (table == "box" && k == "height" && body["top"] == "open") continue;
+            sets.push_back(table + "." + k + "=" + v.dump());
+        }
     }
     const auto c2 = parse_scenario("", ".", sets);
     EXPECT_EQ(resolved_json(c2), j);

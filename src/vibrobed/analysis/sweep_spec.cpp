@@ -2,9 +2,10 @@
 
 #include "vibrobed/analysis/run_id.hpp"
 #include "vibrobed/core/error.hpp"
-#include "vibrobed/io/toml_render.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/text_file.hpp"
+#include "vibrobed/io/toml_render.hpp"
 #include "vibrobed/runner/run.hpp"
 
 #include <algorithm>
@@ -301,11 +302,7 @@ SweepSpec parse_sweep(const std::string& text, const std::string& path) {
 }
 
 SweepSpec load_sweep_file(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(fmt::format("{}: cannot read the sweep file", path));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return parse_sweep(ss.str(), path);
+    return parse_sweep(read_text_file(path, "sweep file"), path);
 }
 
 std::vector<SweepPoint> expand_sweep(const SweepSpec& spec, EngineKind base_engine) {
@@ -356,25 +353,23 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
     std::map<std::string, std::pair<std::string, std::size_t>> lines;
     for (const auto& s : spec.set) lines[s.key] = {"set", s.line};
     for (const auto& a : spec.vary) lines[a.key] = {"vary", a.line};
-    auto attribute = [&](const std::string& msg, const std::string& where) -> InputError {
-        std::string head = msg.substr(0, msg.find_first_of(" :="));
-        if (head == "--set") {
-            const auto rest = msg.substr(6);
-            head = rest.substr(0, rest.find_first_of(" :="));
-        }
-        // The longest sweep key that is the message's key or a prefix table of it.
+    auto attribute = [&](const InputError& e, const std::string& where) -> InputError {
+        // The scenario key the error names; a --set syntax error names none.
+        const std::string head = e.key().value_or("");
+        // The longest sweep key that is the error's key or a prefix table of it.
         const std::pair<std::string, std::size_t>* best = nullptr;
         std::string best_key;
         for (const auto& [k, v] : lines)
-            if ((head == k || head.rfind(k + ".", 0) == 0 || k.rfind(head + ".", 0) == 0) &&
+            if (!head.empty() &&
+                (head == k || head.rfind(k + ".", 0) == 0 || k.rfind(head + ".", 0) == 0) &&
                 k.size() > best_key.size()) {
                 best = &v;
                 best_key = k;
             }
         if (best)
-            return InputError(fmt::format("{} line {}: [{}] {}: {}", spec.path, best->second,
-                                          best->first, best_key, msg));
-        return InputError(fmt::format("{}: {}: {}", spec.path, where, msg));
+            return e.at(
+                fmt::format("{} line {}: [{}] {}", spec.path, best->second, best->first, best_key));
+        return e.at(fmt::format("{}: {}", spec.path, where));
     };
 
     std::vector<std::string> set_overrides;
@@ -383,7 +378,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
     try {
         base_engine = load_scenario_file(spec.base, set_overrides).engine;
     } catch (const InputError& e) {
-        throw attribute(e.what(), "base scenario \"" + spec.base + "\" with [set]");
+        throw attribute(e, "base scenario \"" + spec.base + "\" with [set]");
     }
     std::vector<PlannedRun> plan;
     std::set<std::string> ids;
@@ -393,7 +388,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
             r.config = load_scenario_file(spec.base, p.overrides);
             preflight(r.config);
         } catch (const InputError& e) {
-            throw attribute(e.what(), fmt::format("point {} ({})", p.index, describe_point(p)));
+            throw attribute(e, fmt::format("point {} ({})", p.index, describe_point(p)));
         }
         r.scenario = resolved_json(r.config);
         r.run_id = make_run_id(r.scenario, engine_name(p.engine), version);

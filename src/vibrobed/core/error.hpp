@@ -1,6 +1,9 @@
 #pragma once
 // Exception types. The CLI maps InputError -> exit 2, SimulationError -> 3, anything else
 // -> 1 (a bug). The library never exits or prints; it throws these.
+#include <charconv>
+#include <cmath>
+#include <concepts>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -36,6 +39,21 @@ class InputError : public std::runtime_error {
         return e;
     }
 
+    /// The same error located in a file that is not the scenario itself: what() becomes
+    /// "location: key = value: rule" (e.g. "sweep.toml line 3, [vary] drive.acceleration:
+    /// drive.acceleration = -1.0: must be ..."); key, value and rule are kept.
+    [[nodiscard]] InputError at(const std::string& location) const {
+        InputError e = *this;
+        e.location_ = location_ ? location + ": " + *location_ : location;
+        const std::string base = key_ && value_ ? format(*key_, *value_, rule_)
+                                 : key_         ? *key_ + ": " + rule_
+                                                : rule_;
+        static_cast<std::runtime_error&>(e) = std::runtime_error(*e.location_ + ": " + base);
+        return e;
+    }
+    /// Where the error was found, if located with at().
+    [[nodiscard]] const std::optional<std::string>& location() const { return location_; }
+
     /// The scenario key (dotted path), if the error concerns one.
     [[nodiscard]] const std::optional<std::string>& key() const { return key_; }
     /// The offending value as written (TOML syntax for scenario values), if any.
@@ -51,7 +69,24 @@ class InputError : public std::runtime_error {
     std::optional<std::string> key_;
     std::optional<std::string> value_;
     std::string rule_;
+    std::optional<std::string> location_;
 };
+
+/// A double as the user would write it in a scenario file, for the value of an InputError:
+/// the shortest text that reads back to the same double ("0.013", "1e-308", "1e+308"),
+/// with ".0" appended to integral values so that it stays a TOML float ("40.0"), and the
+/// TOML spellings "inf", "-inf" and "nan" for the non-finite values.
+[[nodiscard]] inline std::string number_text(double v) {
+    if (std::isnan(v)) return "nan";
+    if (std::isinf(v)) return v > 0.0 ? "inf" : "-inf";
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    std::string s(buf, r.ptr);
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
+}
+/// An integer as written ("9223372036854775807").
+template <std::integral T> [[nodiscard]] std::string number_text(T v) { return std::to_string(v); }
 
 /// Physics breakdown during a run (overlap beyond a fraction of the radius, runaway
 /// event rate, non-finite state).

@@ -2,6 +2,7 @@
 
 #include "vibrobed/contact/spring_dashpot.hpp"
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/io/text_file.hpp"
 #include "vibrobed/io/toml_render.hpp"
 
 #include <cmath>
@@ -31,9 +32,10 @@ class Reader {
     std::optional<double> number(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
+        // A negative zero is read as zero (it would print as "-0" in messages).
         if (auto i = n->as_integer()) return static_cast<double>(i->get());
-        if (auto f = n->as_floating_point()) return f->get();
-        throw InputError(fmt::format("{} = {}: must be a number", key(k), render(*n)));
+        if (auto f = n->as_floating_point()) return f->get() == 0.0 ? 0.0 : f->get();
+        throw InputError(key(k), render(*n), "must be a number");
     }
     double number(const std::string& k, double dflt) { return number(k).value_or(dflt); }
 
@@ -41,26 +43,26 @@ class Reader {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto i = n->as_integer()) return i->get();
-        throw InputError(fmt::format("{} = {}: must be an integer", key(k), render(*n)));
+        throw InputError(key(k), render(*n), "must be an integer");
     }
     std::size_t count(const std::string& k, std::size_t dflt, std::int64_t min = 0) {
         const auto v = integer(k);
         if (!v) return dflt;
         if (*v < min)
-            throw InputError(fmt::format("{} = {}: must be an integer >= {}", key(k), *v, min));
+            throw InputError(key(k), number_text(*v), fmt::format("must be an integer >= {}", min));
         return static_cast<std::size_t>(*v);
     }
     std::optional<bool> boolean(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto b = n->as_boolean()) return b->get();
-        throw InputError(fmt::format("{} = {}: must be true or false", key(k), render(*n)));
+        throw InputError(key(k), render(*n), "must be true or false");
     }
     std::optional<std::string> string(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto s = n->as_string()) return s->get();
-        throw InputError(fmt::format("{} = {}: must be a string", key(k), render(*n)));
+        throw InputError(key(k), render(*n), "must be a string");
     }
     /// A string from a closed set.
     template <class E>
@@ -72,13 +74,13 @@ class Reader {
         std::string allowed;
         for (const auto& [name, value] : options)
             allowed += (allowed.empty() ? "\"" : ", \"") + name + "\"";
-        throw InputError(fmt::format("{} = \"{}\": must be one of {}", key(k), *s, allowed));
+        throw InputError(key(k), "\"" + *s + "\"", "must be one of " + allowed);
     }
     Reader sub(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return Reader(nullptr, key(k) + ".");
         if (!n->is_table())
-            throw InputError(fmt::format("{} = {}: must be a table [{}]", key(k), render(*n), key(k)));
+            throw InputError(key(k), render(*n), fmt::format("must be a table [{}]", key(k)));
         return Reader(n->as_table(), key(k) + ".");
     }
     /// Throws for the first key never read.
@@ -89,7 +91,7 @@ class Reader {
             if (!used_.count(name)) {
                 std::string list;
                 for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-                throw InputError(fmt::format("{}: unknown key (allowed here: {})", key(name), list));
+                throw InputError(key(name), render(v), "unknown key (allowed here: " + list + ")");
             }
         }
     }
@@ -134,15 +136,26 @@ void apply_override(toml::table& root, const std::string& item) {
             child = t->get(part);
         }
         if (!child->is_table())
-            throw InputError(fmt::format("--set {}: {} is not a table", item, path.substr(0, dot)));
+            throw InputError(path, value, fmt::format("{} is not a table", path.substr(0, dot)));
         t = child->as_table();
         start = dot + 1;
     }
 }
 
+/// A number that must be finite and > 0.
 void require_positive(const std::string& key, double v, const char* unit) {
     if (!(v > 0.0 && std::isfinite(v)))
-        throw InputError(fmt::format("{} = {}: must be > 0 [{}]", key, v, unit));
+        throw InputError(key, number_text(v), fmt::format("must be finite and > 0 [{}]", unit));
+}
+
+/// A derived quantity that must be finite and > 0; otherwise the error names the key whose
+/// value made it so.
+void require_derived(const std::string& key, double given, double derived,
+                     const std::string& what) {
+    if (!(derived > 0.0 && std::isfinite(derived)))
+        throw InputError(
+            key, number_text(given),
+            fmt::format("gives {} = {}, which must be finite and > 0", what, number_text(derived)));
 }
 
 } // namespace
@@ -165,10 +178,15 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
     c.engine = top.choice<EngineKind>("engine", EngineKind::md,
                                       {{"md", EngineKind::md}, {"ed", EngineKind::ed}});
     if (auto seed = top.integer("seed")) {
-        if (*seed < 0) throw InputError(fmt::format("seed = {}: must be >= 0", *seed));
+        if (*seed < 0) throw InputError("seed", number_text(*seed), "must be >= 0");
         s.seed = static_cast<std::uint64_t>(*seed);
     }
-    s.dim = static_cast<int>(top.count("dimension", 2, 1));
+    if (auto dim = top.integer("dimension")) {
+        // Range first: the value is stored as an int.
+        if (*dim < 1 || *dim > 3)
+            throw InputError("dimension", number_text(*dim), "must be 1, 2 or 3");
+        s.dim = static_cast<int>(*dim);
+    }
 
     // [particles]
     {
@@ -188,9 +206,8 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
             if (fp.is_relative()) fp = std::filesystem::path(base_dir) / fp;
             p.initial_file = fp.lexically_normal().string();
         } else
-            throw InputError(fmt::format("particles.initial = \"{}\": must be \"lattice\", "
-                                         "\"random\" or the path of a .csv file",
-                                         init));
+            throw InputError("particles.initial", "\"" + init + "\"",
+                             "must be \"lattice\", \"random\" or the path of a .csv file");
         p.initial_velocity = r.choice<InitialVelocity>(
             "initial_velocity", InitialVelocity::zero,
             {{"zero", InitialVelocity::zero}, {"random", InitialVelocity::random}});
@@ -198,13 +215,13 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         r.finish({"count", "diameter", "polydispersity", "density", "initial", "initial_velocity",
                   "initial_speed", "random_height_factor"});
         if (p.initial != InitialPlacement::file && !r.has("count"))
-            throw InputError("particles.count: required (number of beads N)");
+            throw InputError::missing("particles.count", "required (number of beads N)");
     }
     // [box]
     {
         Reader r = top.sub("box");
         auto& b = s.box;
-        if (!r.has("width")) throw InputError("box.width: required (box width L [m])");
+        if (!r.has("width")) throw InputError::missing("box.width", "required (box width L [m])");
         b.width = r.number("width", 0.0);
         b.sides = r.choice<SideBoundary>("sides", SideBoundary::walls,
                                          {{"walls", SideBoundary::walls},
@@ -216,6 +233,10 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                                       {{"open", TopBoundary::open},
                                        {"wall", TopBoundary::wall},
                                        {"periodic", TopBoundary::periodic}});
+        if (r.has("height") && b.open_top())
+            throw InputError("box.height", number_text(r.number("height", 0.0)),
+                             "not allowed with an open top (top = \"open\"); give top = \"wall\" "
+                             "for a lid");
         b.height = r.number("height", 0.0);
         r.finish({"width", "sides", "bottom", "top", "height"});
     }
@@ -234,30 +255,42 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         r.finish({"amplitude", "frequency", "acceleration"});
         const int given = (A ? 1 : 0) + (f ? 1 : 0) + (alpha ? 1 : 0);
         if (given == 3)
-            throw InputError(fmt::format("drive.acceleration = {}: give any two of amplitude, "
-                                         "frequency and acceleration, not all three",
-                                         *alpha));
-        if (A && *A < 0.0) throw InputError(fmt::format("drive.amplitude = {}: must be >= 0 [m]", *A));
-        if (f && !(*f > 0.0)) throw InputError(fmt::format("drive.frequency = {}: must be > 0 [1/s]", *f));
-        if (alpha && *alpha < 0.0)
-            throw InputError(fmt::format("drive.acceleration = {}: must be >= 0 (alpha = A0 omega^2/g)", *alpha));
+            throw InputError(
+                "drive.acceleration", number_text(*alpha),
+                "give any two of amplitude, frequency and acceleration, not all three");
+        if (A && !(*A >= 0.0 && std::isfinite(*A)))
+            throw InputError("drive.amplitude", number_text(*A), "must be finite and >= 0 [m]");
+        if (f && !(*f > 0.0 && std::isfinite(*f)))
+            throw InputError("drive.frequency", number_text(*f), "must be finite and > 0 [1/s]");
+        if (alpha && !(*alpha >= 0.0 && std::isfinite(*alpha)))
+            throw InputError("drive.acceleration", number_text(*alpha),
+                             "must be finite and >= 0 (alpha = A0 omega^2/g)");
         if (given == 1 && !(A && *A == 0.0)) {
             const std::string k = A ? "amplitude" : f ? "frequency" : "acceleration";
-            throw InputError(fmt::format("drive.{}: give a second of amplitude, frequency and "
-                                         "acceleration (or amplitude = 0 for a resting plate)",
-                                         k));
+            throw InputError::missing("drive." + k,
+                                      "give a second of amplitude, frequency and "
+                                      "acceleration (or amplitude = 0 for a resting plate)");
         }
         if (alpha && !(s.gravity > 0.0))
-            throw InputError(fmt::format("drive.acceleration = {}: needs gravity.g > 0", *alpha));
+            throw InputError("drive.acceleration", number_text(*alpha), "needs gravity.g > 0");
         if (A && f) s.drive = {*A, *f};
         else if (f && alpha) {
             const double w = 2.0 * std::numbers::pi * *f;
-            s.drive = {*alpha * s.gravity / (w * w), *f};
+            const double amp = *alpha * s.gravity / (w * w);
+            if (!std::isfinite(amp))
+                throw InputError("drive.frequency", number_text(*f),
+                                 fmt::format("with drive.acceleration = {} gives the amplitude "
+                                             "A0 = alpha g/omega^2 = {} m, which must be finite",
+                                             number_text(*alpha), number_text(amp)));
+            s.drive = {amp, *f};
         } else if (A && alpha) {
             if (!(*A > 0.0) || !(*alpha > 0.0))
-                throw InputError(fmt::format("drive.amplitude = {}: with drive.acceleration both must "
-                                             "be > 0 to fix the frequency", *A));
+                throw InputError("drive.amplitude", number_text(*A),
+                                 "with drive.acceleration both must be > 0 to fix the frequency");
             const double w = std::sqrt(*alpha * s.gravity / *A);
+            require_derived("drive.amplitude", *A, w / (2.0 * std::numbers::pi),
+                            fmt::format("with drive.acceleration = {} the frequency f [1/s]",
+                                        number_text(*alpha)));
             s.drive = {*A, w / (2.0 * std::numbers::pi)};
         } else if (A) {
             s.drive = {0.0, 0.0};
@@ -272,37 +305,53 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         const auto gam = r.number("damping");
         const auto epsw = r.number("wall_restitution");
         r.finish({"restitution", "wall_restitution", "contact_time", "stiffness_per_mass", "damping"});
-        if ((k || gam) && (eps || tc))
-            throw InputError(fmt::format(
-                "contact.{}: give either restitution and contact_time, or stiffness_per_mass "
-                "and damping, not a mix",
-                k ? "stiffness_per_mass" : "damping"));
+        if ((k || gam) && (eps || tc)) {
+            const std::string key = k ? "stiffness_per_mass" : "damping";
+            throw InputError("contact." + key, number_text(k ? *k : *gam),
+                             "give either restitution and contact_time, or stiffness_per_mass and "
+                             "damping, not a mix");
+        }
         if (k || gam) {
-            if (!k) throw InputError("contact.stiffness_per_mass: required with contact.damping (K/m_red [1/s^2])");
-            if (!gam) throw InputError("contact.damping: required with contact.stiffness_per_mass (gamma [1/s])");
-            if (!(*gam >= 0.0))
-                throw InputError(fmt::format("contact.damping = {}: must be >= 0 [1/s]", *gam));
-            if (!(*k > (*gam) * (*gam)))
-                throw InputError(fmt::format("contact.stiffness_per_mass = {}: must exceed "
-                                             "damping^2 = {} [1/s^2] (underdamped contact)",
-                                             *k, (*gam) * (*gam)));
+            if (!k)
+                throw InputError::missing("contact.stiffness_per_mass",
+                                          "required with contact.damping (K/m_red [1/s^2])");
+            if (!gam)
+                throw InputError::missing("contact.damping",
+                                          "required with contact.stiffness_per_mass (gamma [1/s])");
+            if (!(*gam >= 0.0 && std::isfinite(*gam)))
+                throw InputError("contact.damping", number_text(*gam),
+                                 "must be finite and >= 0 [1/s]");
+            if (!(*k > (*gam) * (*gam) && std::isfinite(*k)))
+                throw InputError("contact.stiffness_per_mass", number_text(*k),
+                                 fmt::format("must be finite and exceed damping^2 = {} [1/s^2] "
+                                             "(underdamped contact)",
+                                             number_text((*gam) * (*gam))));
             const auto sd = SpringDashpot::from_stiffness_per_mass(*k, *gam, 1.0);
             s.contact.restitution = sd.restitution(1.0);
             s.contact.contact_time = sd.contact_time(1.0);
+            // Eqs. 8, 9 lose every digit when gamma^2 is within rounding of K/m_red.
+            if (!(s.contact.restitution > 0.0 && s.contact.restitution <= 1.0) ||
+                !(s.contact.contact_time > 0.0 && std::isfinite(s.contact.contact_time)))
+                throw InputError("contact.stiffness_per_mass", number_text(*k),
+                                 fmt::format("with damping = {} gives restitution {} and contact "
+                                             "time {} s: outside (0, 1] and (0, inf)",
+                                             number_text(*gam), number_text(s.contact.restitution),
+                                             number_text(s.contact.contact_time)));
             c.contact_form = ContactForm::stiffness_and_damping;
             c.stiffness_per_mass = *k;
             c.damping = *gam;
         } else {
-            if (!eps) throw InputError("contact.restitution: required (epsilon, in (0, 1])");
+            if (!eps)
+                throw InputError::missing("contact.restitution", "required (epsilon, in (0, 1])");
             s.contact.restitution = *eps;
             if (tc) {
-                if (!(*tc > 0.0 && std::isfinite(*tc)))
-                    throw InputError(fmt::format("contact.contact_time = {}: must be > 0 [s]", *tc));
+                require_positive("contact.contact_time", *tc, "s");
                 s.contact.contact_time = *tc;
             }
         }
         if (!(s.contact.restitution > 0.0 && s.contact.restitution <= 1.0))
-            throw InputError(fmt::format("contact.restitution = {}: must be in (0, 1]", s.contact.restitution));
+            throw InputError("contact.restitution", number_text(s.contact.restitution),
+                             "must be in (0, 1]");
         // Default: 1 - eps_w = (1 - eps)/2, the relation of every ED run in the paper.
         s.contact.wall_restitution = epsw.value_or(0.5 * (1.0 + s.contact.restitution));
     }
@@ -315,10 +364,12 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                                                 {"verlet", Integrator::verlet}});
         c.md.skin = r.number("skin", 0.0);
         r.finish({"timestep", "integrator", "skin"});
-        if (!(c.md.timestep >= 0.0))
-            throw InputError(fmt::format("md.timestep = {}: must be >= 0 [s] (0 = automatic)", c.md.timestep));
-        if (!(c.md.skin >= 0.0))
-            throw InputError(fmt::format("md.skin = {}: must be >= 0 [m] (0 = automatic)", c.md.skin));
+        if (!(c.md.timestep >= 0.0 && std::isfinite(c.md.timestep)))
+            throw InputError("md.timestep", number_text(c.md.timestep),
+                             "must be finite and >= 0 [s] (0 = automatic)");
+        if (!(c.md.skin >= 0.0 && std::isfinite(c.md.skin)))
+            throw InputError("md.skin", number_text(c.md.skin),
+                             "must be finite and >= 0 [m] (0 = automatic)");
     }
     // [ed] (ranges are checked again by the engine)
     {
@@ -335,14 +386,17 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         auto in_range = [](const char* key, double v, double lo, double hi, bool hi_open,
                            const char* rule) {
             if (!(v >= lo && (hi_open ? v < hi : v <= hi)))
-                throw InputError(fmt::format("ed.{} = {}: must be {}", key, v, rule));
+                throw InputError(std::string("ed.") + key, number_text(v),
+                                 std::string("must be ") + rule);
         };
         constexpr double inf = std::numeric_limits<double>::infinity();
         in_range("tc_min_interval", c.ed.tc_min_interval, 0.0, 1.0, true, "in [0, 1) (fraction of t_c)");
-        in_range("max_events_per_bead_per_cycle", c.ed.max_events_per_bead_per_cycle, 0.0, inf, false,
-                 ">= 0 (0 = no limit)");
-        in_range("resting_speed", c.ed.resting_speed, 0.0, inf, true, ">= 0 [m/s] (0 = automatic)");
-        in_range("grid_height", c.ed.grid_height, 0.0, inf, true, ">= 0 [m] (0 = automatic)");
+        in_range("max_events_per_bead_per_cycle", c.ed.max_events_per_bead_per_cycle, 0.0, inf,
+                 true, "finite and >= 0 (0 = no limit)");
+        in_range("resting_speed", c.ed.resting_speed, 0.0, inf, true,
+                 "finite and >= 0 [m/s] (0 = automatic)");
+        in_range("grid_height", c.ed.grid_height, 0.0, inf, true,
+                 "finite and >= 0 [m] (0 = automatic)");
         in_range("tc_warning_fraction", c.ed.tc_warning_fraction, 0.0, 1.0, false, "in [0, 1]");
     }
     // [run]
@@ -355,13 +409,14 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         r.finish({"transient_cycles", "measure_cycles", "samples_per_cycle", "cycle_period"});
         if (cp) {
             if (s.drive.frequency > 0.0)
-                throw InputError(fmt::format("run.cycle_period = {}: not allowed with a drive "
-                                             "frequency (the cycle is 1/f)", *cp));
+                throw InputError("run.cycle_period", number_text(*cp),
+                                 "not allowed with a drive frequency (the cycle is 1/f)");
             require_positive("run.cycle_period", *cp, "s");
             c.run.cycle_period = *cp;
         } else if (!(s.drive.frequency > 0.0)) {
-            throw InputError("run.cycle_period: required without a drive frequency (the sampling "
-                             "cycle T [s])");
+            throw InputError::missing(
+                "run.cycle_period",
+                "required without a drive frequency (the sampling cycle T [s])");
         }
     }
     // [output]
@@ -382,26 +437,25 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
     const double tc = s.contact.contact_time;
     if (c.engine == EngineKind::md) {
         if (!(tc > 0.0))
-            throw InputError("contact.contact_time: required by the MD engine (t_c [s], or give "
-                             "stiffness_per_mass and damping)");
+            throw InputError::missing("contact.contact_time",
+                                      "required by the MD engine (t_c [s], or give "
+                                      "stiffness_per_mass and damping)");
         if (c.md.timestep > 0.0 && c.md.timestep >= tc / 10.0)
-            throw InputError(fmt::format("md.timestep = {}: must be < t_c/10 = {} [s] (the paper "
-                                         "uses t_MD < t_c/40)",
-                                         c.md.timestep, tc / 10.0));
+            throw InputError("md.timestep", number_text(c.md.timestep),
+                             fmt::format("must be < t_c/10 = {} [s] (the paper uses t_MD < t_c/40)",
+                                         number_text(tc / 10.0)));
     } else if (c.ed.tc_model && !(tc > 0.0)) {
-        throw InputError("contact.contact_time: required by the ED TC model (ed.tc_model = true); "
-                         "give t_c [s] or set ed.tc_model = false");
+        throw InputError::missing("contact.contact_time",
+                                  "required by the ED TC model (ed.tc_model = true); give t_c [s] "
+                                  "or set ed.tc_model = false");
     }
     return c;
 }
 
 RunConfig load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(fmt::format("scenario file \"{}\": cannot be read", path));
-    std::ostringstream ss;
-    ss << in.rdbuf();
+    const std::string text = read_text_file(path, "scenario file");
     const auto dir = std::filesystem::path(path).parent_path();
-    return parse_scenario(ss.str(), dir.empty() ? "." : dir.string(), overrides);
+    return parse_scenario(text, dir.empty() ? "." : dir.string(), overrides);
 }
 
 nlohmann::json resolved_json(const RunConfig& c) {

@@ -22,7 +22,9 @@ RunConfig load_scenario_file(const std::string& path,
                              const std::vector<std::string>& overrides = {});
 
 /// The configuration with every default filled in, as JSON (the "scenario" object of
-/// summary.json); parse_scenario of its TOML rendering gives the same RunConfig.
+/// summary.json); parse_scenario of its TOML rendering gives the same RunConfig, except
+/// that box.height is written as 0 with an open top (unused; kept so that run ids stay
+/// stable), a key a file may not give.
 nlohmann::json resolved_json(const RunConfig& config);
 
 } // namespace vibrobed

@@ -676,9 +676,8 @@ PaperResult run_paper_figure(const std::string& figure, const PaperOptions& o,
                              "Fig. 5: rho/rho0 vs h/h_cm, N=50, alpha=10, eps=0.6-0.95", o,
                              progress);
     else
-        throw InputError(fmt::format("paper figure \"{}\": must be one of fig1, fig2, fig3, fig4, "
-                                     "fig5",
-                                     figure));
+        throw InputError(
+            fmt::format("paper {}: must be one of fig1, fig2, fig3, fig4, fig5", figure));
     res.results["figure"] = figure;
     res.results["quick"] = o.quick;
     res.results["failures"] = res.failures;

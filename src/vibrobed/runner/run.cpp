@@ -105,14 +105,16 @@ nlohmann::json derived_parameters(const RunConfig& c) {
 
 void preflight(const RunConfig& c) {
     c.scenario.validate();
-    if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
+    if (c.scenario.dim != 2)
+        throw InputError("dimension", number_text(c.scenario.dim), "only 2 is available");
     (void)build_initial_state<2>(c.scenario);
 }
 
 RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
     const auto start = std::chrono::steady_clock::now();
     c.scenario.validate();
-    if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
+    if (c.scenario.dim != 2)
+        throw InputError("dimension", number_text(c.scenario.dim), "only 2 is available");
     RunResult out;
     out.derived = derived_parameters(c);
     const auto init = build_initial_state<2>(c.scenario);
@@ -130,7 +132,7 @@ RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
         EdEngine<2> engine(c.scenario, c.ed, init);
         run_engine(engine, c, cb, out);
 #else
-        throw InputError("engine = \"ed\": this build has no event-driven engine");
+        throw InputError("engine", "\"ed\"", "this build has no event-driven engine");
 #endif
     }
     out.wall_seconds =

@@ -112,11 +112,11 @@ template <int Dim> ParticleState<Dim> random_placement(const Scenario& s) {
         Vec<Dim> r{};
         while (!ok) {
             if (++attempts > max_attempts)
-                throw InputError(fmt::format(
-                    "particles.count = {}: random placement could not fit the beads in the "
-                    "region ({} m wide, {} m high); use fewer beads, a larger "
-                    "random_height_factor or initial = \"lattice\"",
-                    n, L, z_hi - z_lo));
+                throw InputError("particles.count", number_text(n),
+                                 fmt::format("random placement could not fit the beads in the "
+                                             "region ({} m wide, {} m high); use fewer beads, a "
+                                             "larger random_height_factor or initial = \"lattice\"",
+                                             number_text(L), number_text(z_hi - z_lo)));
             for (int k = 0; k < Dim - 1; ++k)
                 r[k] = periodic_side ? rng.uniform(0.0, L) : rng.uniform(ri, L - ri);
             r.z() = periodic_vert ? rng.uniform(z_lo, z_hi) : rng.uniform(z_lo + ri, z_hi - ri);
@@ -239,19 +239,22 @@ template <int Dim> ParticleState<Dim> build_initial_state(const Scenario& s) {
     if (s.particles.initial == InitialPlacement::lattice) {
         if constexpr (Dim == 2) {
             if (!s.box.open_top() && s.particles.count > lattice_capacity(s))
-                throw InputError(fmt::format(
-                    "particles.count = {}: more beads than fit in the box (at most {} in a "
-                    "triangular packing of {} x {} m)",
-                    s.particles.count, lattice_capacity(s), s.box.width, s.box.height));
+                throw InputError("particles.count", number_text(s.particles.count),
+                                 fmt::format("more beads than fit in the box (at most {} in a "
+                                             "triangular packing of {} x {} m)",
+                                             lattice_capacity(s), number_text(s.box.width),
+                                             number_text(s.box.height)));
             st = lattice_2d(s);
         } else {
-            throw InputError("particles.initial = \"lattice\": the lattice builder is 2D only");
+            throw InputError("particles.initial", "\"lattice\"", "the lattice builder is 2D only");
         }
     } else if (s.particles.initial == InitialPlacement::random) {
         st = random_placement<Dim>(s);
     } else {
         if constexpr (Dim == 2) st = read_initial_csv(s.particles.initial_file, s);
-        else throw InputError("particles.initial: CSV input is 2D only");
+        else
+            throw InputError("particles.initial", "\"" + s.particles.initial_file + "\"",
+                             "CSV input is 2D only");
     }
     st.mass.resize(st.size());
     for (std::size_t i = 0; i < st.size(); ++i) st.mass[i] = s.mass_of(st.diameter[i]);

@@ -1,7 +1,5 @@
 #include "vibrobed/scenario/scenario.hpp"
 
-#include "vibrobed/core/error.hpp"
-
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
@@ -18,76 +16,128 @@ double Scenario::max_diameter() const {
     return particles.diameter * (1.0 + 0.5 * particles.polydispersity);
 }
 
-std::vector<std::string> Scenario::problems() const {
-    std::vector<std::string> out;
-    auto bad = [&](std::string s) { out.push_back(std::move(s)); };
+namespace {
+
+bool finite_positive(double v) { return v > 0.0 && std::isfinite(v); }
+/// A positive normal double: neither 0, nor subnormal, nor infinite, nor NaN.
+bool positive_normal(double v) { return v > 0.0 && std::isnormal(v); }
+std::string num(double v) { return number_text(v); }
+
+} // namespace
+
+std::vector<InputError> Scenario::problems() const {
+    std::vector<InputError> out;
+    auto bad = [&](const std::string& key, const std::string& value, const std::string& rule) {
+        out.emplace_back(key, value, rule);
+    };
     const auto& p = particles;
     if (dim != 2)
-        bad(fmt::format("dimension = {}: must be 2 (the engines are dimension-generic, but the "
-                        "3D packing builder and Eq. 14 are not written yet)",
-                        dim));
+        bad("dimension", number_text(dim),
+            "must be 2 (the engines are dimension-generic, but the 3D packing builder and Eq. 14 "
+            "are not written yet)");
     if (p.initial != InitialPlacement::file && p.count < 1)
-        bad(fmt::format("particles.count = {}: must be >= 1", p.count));
-    if (!(p.diameter > 0.0 && std::isfinite(p.diameter)))
-        bad(fmt::format("particles.diameter = {}: must be > 0 [m]", p.diameter));
+        bad("particles.count", number_text(p.count), "must be >= 1");
+    if (!finite_positive(p.diameter))
+        bad("particles.diameter", num(p.diameter), "must be finite and > 0 [m]");
     if (!(p.polydispersity >= 0.0 && p.polydispersity < 1.0))
-        bad(fmt::format("particles.polydispersity = {}: must be in [0, 1)", p.polydispersity));
-    if (!(p.density > 0.0 && std::isfinite(p.density)))
-        bad(fmt::format("particles.density = {}: must be > 0 [kg/m^3]", p.density));
-    if (!(p.random_height_factor >= 1.0))
-        bad(fmt::format("particles.random_height_factor = {}: must be >= 1",
-                        p.random_height_factor));
+        bad("particles.polydispersity", num(p.polydispersity), "must be in [0, 1)");
+    if (!finite_positive(p.density))
+        bad("particles.density", num(p.density), "must be finite and > 0 [kg/m^3]");
+    // The masses of the smallest and largest beads must be ordinary numbers: m = rho pi d^3/6
+    // underflows to 0 for d ~ 1e-103 m and overflows for rho d^3 ~ 1e308.
+    if (finite_positive(p.diameter) && finite_positive(p.density) && p.polydispersity >= 0.0 &&
+        p.polydispersity < 1.0) {
+        const double m_min = mass_of(min_diameter()), m_max = mass_of(max_diameter());
+        if (!positive_normal(m_min) || !positive_normal(m_max)) {
+            const bool tiny = !(m_min > 0.0) || !std::isnormal(m_min);
+            bad(tiny ? "particles.diameter" : "particles.density",
+                num(tiny ? p.diameter : p.density),
+                fmt::format("gives a bead mass rho_s pi d^3/6 between {} and {} kg: it must be a "
+                            "normal positive number",
+                            num(m_min), num(m_max)));
+        }
+    }
+    if (!(p.random_height_factor >= 1.0 && std::isfinite(p.random_height_factor)))
+        bad("particles.random_height_factor", num(p.random_height_factor),
+            "must be finite and >= 1");
     if (!(p.initial_speed >= 0.0 && std::isfinite(p.initial_speed)))
-        bad(fmt::format("particles.initial_speed = {}: must be >= 0 [m/s]", p.initial_speed));
+        bad("particles.initial_speed", num(p.initial_speed), "must be finite and >= 0 [m/s]");
     if (p.initial_velocity == InitialVelocity::random && !(p.initial_speed > 0.0))
-        bad(fmt::format("particles.initial_speed = {}: must be > 0 [m/s] when "
-                        "initial_velocity = \"random\"",
-                        p.initial_speed));
+        bad("particles.initial_speed", num(p.initial_speed),
+            "must be > 0 [m/s] when initial_velocity = \"random\"");
 
-    if (!(box.width > 0.0 && std::isfinite(box.width)))
-        bad(fmt::format("box.width = {}: must be > 0 [m]", box.width));
-    else if (p.diameter > 0.0 && box.width < max_diameter())
-        bad(fmt::format("box.width = {}: must be at least one bead diameter ({} m)", box.width,
-                        max_diameter()));
+    const bool diameter_ok =
+        finite_positive(p.diameter) && p.polydispersity >= 0.0 && p.polydispersity < 1.0;
+    const double dmax = max_diameter();
+    // Boxes are at most this many largest diameters wide or high: cell grids, the lattice
+    // rows and the profile are then counted in ordinary integers (docs/reliability.md).
+    constexpr double max_extent = max_box_extent_in_diameters;
+    if (!finite_positive(box.width))
+        bad("box.width", num(box.width), "must be finite and > 0 [m]");
+    else if (diameter_ok && !box.periodic_sides() && box.width < 2.0 * dmax)
+        bad("box.width", num(box.width),
+            fmt::format("between side walls it must be at least two bead diameters (2 d_max = {} "
+                        "m): with one bead per row there is no triangular packing, and Eq. 14's "
+                        "n_b = L/d0 - 1/2 is meaningless",
+                        num(2.0 * dmax)));
+    else if (diameter_ok && box.width < dmax)
+        bad("box.width", num(box.width),
+            fmt::format("must be at least one bead diameter ({} m)", num(dmax)));
+    else if (diameter_ok && box.width > max_extent * dmax)
+        bad("box.width", num(box.width),
+            fmt::format("must be at most {:.0e} bead diameters ({} m)", max_extent,
+                        num(max_extent * dmax)));
     if ((box.bottom == BottomBoundary::periodic) != (box.top == TopBoundary::periodic))
-        bad("box.top: \"periodic\" top and \"periodic\" bottom go together");
+        bad("box.top",
+            box.top == TopBoundary::periodic ? "\"periodic\""
+            : box.top == TopBoundary::wall   ? "\"wall\""
+                                             : "\"open\"",
+            "a \"periodic\" top and a \"periodic\" bottom go together");
     if (!box.open_top()) {
-        if (!(box.height > 0.0 && std::isfinite(box.height)))
-            bad(fmt::format("box.height = {}: must be > 0 [m] when the top is not open",
-                            box.height));
-        else if (p.diameter > 0.0 && box.height < max_diameter())
-            bad(fmt::format("box.height = {}: must be at least one bead diameter ({} m)",
-                            box.height, max_diameter()));
+        if (!finite_positive(box.height))
+            bad("box.height", num(box.height),
+                "must be finite and > 0 [m] when the top is not open");
+        else if (diameter_ok && box.height < dmax)
+            bad("box.height", num(box.height),
+                fmt::format("must be at least one bead diameter ({} m)", num(dmax)));
+        else if (diameter_ok && box.height > max_extent * dmax)
+            bad("box.height", num(box.height),
+                fmt::format("must be at most {:.0e} bead diameters ({} m)", max_extent,
+                            num(max_extent * dmax)));
     } else if (box.height != 0.0) {
-        bad(fmt::format("box.height = {}: not allowed with an open top (top = \"open\")",
-                        box.height));
+        bad("box.height", num(box.height), "not allowed with an open top (top = \"open\")");
     }
     if (!(gravity >= 0.0 && std::isfinite(gravity)))
-        bad(fmt::format("gravity.g = {}: must be >= 0 [m/s^2] (it acts along -z)", gravity));
+        bad("gravity.g", num(gravity), "must be finite and >= 0 [m/s^2] (it acts along -z)");
     if (!(drive.amplitude >= 0.0 && std::isfinite(drive.amplitude)))
-        bad(fmt::format("drive.amplitude = {}: must be >= 0 [m]", drive.amplitude));
+        bad("drive.amplitude", num(drive.amplitude), "must be finite and >= 0 [m]");
     if (!(drive.frequency >= 0.0 && std::isfinite(drive.frequency)))
-        bad(fmt::format("drive.frequency = {}: must be >= 0 [1/s]", drive.frequency));
+        bad("drive.frequency", num(drive.frequency),
+            "must be finite and >= 0 [1/s] (0 = no drive)");
     if (drive.amplitude > 0.0 && !box.has_plate())
-        bad(fmt::format("drive.amplitude = {}: a drive needs bottom = \"plate\"",
-                        drive.amplitude));
+        bad("drive.amplitude", num(drive.amplitude), "a drive needs bottom = \"plate\"");
+    // Derived: the plate's peak speed A0 omega and acceleration A0 omega^2.
+    if (std::isfinite(drive.amplitude) && std::isfinite(drive.frequency)) {
+        const double v = drive.max_speed(), a = drive.max_acceleration();
+        if (!std::isfinite(v) || !std::isfinite(a))
+            bad("drive.amplitude", num(drive.amplitude),
+                fmt::format("with drive.frequency = {} gives a plate speed A0 omega = {} m/s and "
+                            "acceleration A0 omega^2 = {} m/s^2, which must be finite",
+                            num(drive.frequency), num(v), num(a)));
+    }
     if (!(contact.restitution > 0.0 && contact.restitution <= 1.0))
-        bad(fmt::format("contact.restitution = {}: must be in (0, 1]", contact.restitution));
+        bad("contact.restitution", num(contact.restitution), "must be in (0, 1]");
     if (!(contact.wall_restitution > 0.0 && contact.wall_restitution <= 1.0))
-        bad(fmt::format("contact.wall_restitution = {}: must be in (0, 1]",
-                        contact.wall_restitution));
+        bad("contact.wall_restitution", num(contact.wall_restitution), "must be in (0, 1]");
     if (!(contact.contact_time >= 0.0 && std::isfinite(contact.contact_time)))
-        bad(fmt::format("contact.contact_time = {}: must be >= 0 [s] (0 = not given)",
-                        contact.contact_time));
+        bad("contact.contact_time", num(contact.contact_time),
+            "must be finite and >= 0 [s] (0 = not given)");
     return out;
 }
 
 void Scenario::validate() const {
-    const auto list = problems();
-    if (list.empty()) return;
-    std::string msg = list.front();
-    for (std::size_t i = 1; i < list.size(); ++i) msg += "; " + list[i];
-    throw InputError(msg);
+    auto list = problems();
+    if (!list.empty()) throw list.front();
 }
 
 } // namespace vibrobed

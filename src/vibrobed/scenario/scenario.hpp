@@ -1,6 +1,7 @@
 #pragma once
 // Scenario: the physical system, shared by both engines (STYLE.md §3). Plain values;
 // validate() checks every rule and throws InputError naming key, value and rule.
+#include "vibrobed/core/error.hpp"
 #include "vibrobed/scenario/box.hpp"
 #include "vibrobed/scenario/contact_spec.hpp"
 #include "vibrobed/scenario/particles.hpp"
@@ -11,6 +12,11 @@
 #include <vector>
 
 namespace vibrobed {
+
+/// The largest box width or height, in largest bead diameters (docs/reliability.md): far
+/// beyond any bed (10^6 beads side by side), small enough that cell and row counts are
+/// ordinary integers.
+inline constexpr double max_box_extent_in_diameters = 1e7;
 
 struct Scenario {
     /// Spatial dimension (2 now; 3 once the 3D packing builder exists).
@@ -24,9 +30,10 @@ struct Scenario {
     PlateDrive drive;
     ContactSpec contact;
 
-    /// Problems with this scenario, each "key = value: rule"; empty when valid.
-    [[nodiscard]] std::vector<std::string> problems() const;
-    /// Throws InputError listing problems() on one line.
+    /// Problems with this scenario, each an InputError naming key, value and rule (in the
+    /// order of docs/scenario.md); empty when valid.
+    [[nodiscard]] std::vector<InputError> problems() const;
+    /// Throws the first of problems(), if any.
     void validate() const;
 
     /// Mass m = rho_s pi d^3 / 6 [kg] of a bead of diameter d [m].
