@@ -19,6 +19,8 @@ vibrobed_test(test_cell_list property property/test_cell_list.cpp)
 vibrobed_test(test_md_conservation property property/test_md_conservation.cpp)
 vibrobed_test(test_cli cli regression/test_cli.cpp)
 add_dependencies(test_cli vibrobed_cli)
+vibrobed_test(test_input_errors cli regression/test_input_errors.cpp)
+add_dependencies(test_input_errors vibrobed_cli)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ed/CMakeLists.txt AND TARGET vibrobed_ed)
   add_subdirectory(ed)

@@ -1,4 +1,5 @@
 #include "analysis_commands.hpp"
+#include "cli_checks.hpp"
 
 #include "vibrobed/analysis/fit.hpp"
 #include "vibrobed/analysis/results_store.hpp"
@@ -138,6 +139,7 @@ int cmd_slurm(const SlurmArgs& a) {
     o.tasks = slurm_task_count(runs, a.tasks, a.runs_per_task);
     o.cpus_per_task = a.cpus_per_task;
     o.sbatch_options = a.sbatch_options;
+    prepare_sweep_directory(o.out_dir);
     fs::create_directories(fs::path(o.out_dir) / "slurm");
     const auto script = (fs::path(o.out_dir) / "sweep.sbatch").string();
     write_file_atomic(script, slurm_script(o));
@@ -191,15 +193,18 @@ int cmd_fit(const FitArgs& a) {
     // The y error: --y-error, else the summary field <y>_error if it exists.
     std::string err_name = a.y_error;
     if (err_name.empty()) {
-        const auto probe = store.select_numbers(
-            {quantity_sql(a.y + "_error", "--y-error")}, a.where);
+        const auto probe = store.select_numbers({quantity_sql(a.y + "_error", "--y-error")},
+                                                a.where, {"--y-error"});
         bool any = false;
         for (const auto& row : probe) any = any || row[0].has_value();
         if (any) err_name = a.y + "_error";
     }
     const bool weighted = !err_name.empty() && err_name != "none";
     if (weighted) exprs.push_back(quantity_sql(err_name, "--y-error"));
-    const auto rows = store.select_numbers(exprs, a.where);
+    std::vector<std::string> labels = {"--x", "--y"};
+    if (a.collapse) labels.push_back("--x2");
+    labels.push_back("--y-error");
+    const auto rows = store.select_numbers(exprs, a.where, labels);
     std::vector<double> x, y, x2, e;
     std::size_t skipped = 0;
     for (const auto& row : rows) {
@@ -278,40 +283,52 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action) {
 
     auto* sweep = app.add_subcommand("sweep", "run a parameter sweep (docs/sweeps.md) into a "
                                               "results store; rerun to resume");
-    sweep->add_option("sweep_file", sweep_args->sweep_file, "sweep file (TOML)");
-    sweep->add_option("--out", sweep_args->out_dir, "sweep directory (default <sweep>.sweep)");
+    sweep->add_option("sweep_file", sweep_args->sweep_file, "sweep file (TOML)")
+        ->check(non_empty());
+    sweep->add_option("--out", sweep_args->out_dir, "sweep directory (default <sweep>.sweep)")
+        ->check(non_empty());
     sweep->add_option("--jobs,-j", sweep_args->jobs, "worker threads (default: all cores)")
-        ->check(CLI::PositiveNumber);
+        ->check(positive_count());
     sweep->add_option("--shard", sweep_args->shard, "run only shard i/n (points with index mod n == i)");
     sweep->add_flag("--no-store", sweep_args->no_store,
                     "write run directories only, not the SQLite store (cluster tasks)");
-    sweep->add_option("--store", sweep_args->store, "store file (default DIR/sweep.sqlite)");
+    sweep->add_option("--store", sweep_args->store, "store file (default DIR/sweep.sqlite)")
+        ->check(non_empty());
     sweep->add_flag("--quiet", sweep_args->quiet, "no progress line");
     sweep->add_flag("--dry-run", sweep_args->dry_run, "validate and list the runs, run nothing");
 
     auto* slurm = sweep->add_subcommand("slurm", "write DIR/sweep.sbatch, a Slurm job array of shards");
-    slurm->add_option("sweep_file", slurm_args->sweep_file, "sweep file (TOML)")->required();
-    slurm->add_option("--out", slurm_args->out_dir, "sweep directory (on the cluster's shared disk)")
+    slurm->add_option("sweep_file", slurm_args->sweep_file, "sweep file (TOML)")
+        ->check(non_empty())
         ->required();
-    auto* tasks = slurm->add_option("--tasks", slurm_args->tasks, "array tasks n")
-                      ->check(CLI::PositiveNumber);
-    slurm->add_option("--runs-per-task", slurm_args->runs_per_task,
-                      "runs per array task (default 1; n = ceil(runs / K))")
-        ->check(CLI::PositiveNumber)
+    slurm
+        ->add_option("--out", slurm_args->out_dir, "sweep directory (on the cluster's shared disk)")
+        ->check(non_empty())
+        ->required();
+    auto* tasks =
+        slurm->add_option("--tasks", slurm_args->tasks, "array tasks n")->check(positive_count());
+    slurm
+        ->add_option("--runs-per-task", slurm_args->runs_per_task,
+                     "runs per array task (default 1; n = ceil(runs / K))")
+        ->check(positive_count())
         ->excludes(tasks);
     slurm->add_option("--cpus-per-task", slurm_args->cpus_per_task, "worker threads per task")
-        ->check(CLI::PositiveNumber);
+        ->check(positive_count());
     slurm->add_option("--sbatch-option", slurm_args->sbatch_options,
                       "extra #SBATCH line, e.g. --sbatch-option=--time=02:00:00");
 
     auto* collect = sweep->add_subcommand("collect", "merge finished run directories into the store");
-    collect->add_option("dir", collect_args->out_dir, "sweep directory")->required();
-    collect->add_option("--store", collect_args->store, "store file (default DIR/sweep.sqlite)");
+    collect->add_option("dir", collect_args->out_dir, "sweep directory")
+        ->check(non_empty())
+        ->required();
+    collect->add_option("--store", collect_args->store, "store file (default DIR/sweep.sqlite)")
+        ->check(non_empty());
 
     auto* fit = app.add_subcommand("fit", "fit power laws y = C x^a (or the collapse "
                                           "C x^a x2^b) to a sweep's results");
-    fit->add_option("dir", fit_args->dir, "sweep directory")->required();
-    fit->add_option("--store", fit_args->store, "store file (default DIR/sweep.sqlite)");
+    fit->add_option("dir", fit_args->dir, "sweep directory")->check(non_empty())->required();
+    fit->add_option("--store", fit_args->store, "store file (default DIR/sweep.sqlite)")
+        ->check(non_empty());
     fit->add_option("--x", fit_args->x, "abscissa (column or summary field; default A0_omega)");
     fit->add_option("--y", fit_args->y, "ordinate (default delta_h)");
     fit->add_option("--x2", fit_args->x2, "second variable of --collapse (default X)");

@@ -2,12 +2,13 @@
 // library. Exit status: 0 ok, 2 bad input (InputError, bad arguments), 3 physics breakdown
 // (SimulationError), 1 anything else.
 #include "analysis_commands.hpp"
+#include "cli_checks.hpp"
+#include "vibrobed/analysis/results_store.hpp"
+#include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/writers.hpp"
-#include "vibrobed/analysis/results_store.hpp"
-#include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/paper/figure_plot.hpp"
 #include "vibrobed/paper/paper_figures.hpp"
 #include "vibrobed/runner/run.hpp"
@@ -185,10 +186,9 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                             {"series", nlohmann::json::array()}};
     std::size_t n = 0;
     for (const char* engine : {"md", "ed"}) {
-        const std::string cond =
-            fmt::format("engine = '{}'{}", engine, where.empty() ? "" : " AND (" + where + ")");
         std::vector<double> xs, ys;
-        for (const auto& row : store.select_numbers({x, y}, cond)) {
+        for (const auto& row : store.select_numbers({x, y}, where, {"--x", "--y"},
+                                                    fmt::format("engine = '{}'", engine))) {
             if (!row[0] || !row[1] || (!linear && (*row[0] <= 0 || *row[1] <= 0))) continue;
             xs.push_back(*row[0]);
             ys.push_back(*row[1]);
@@ -216,15 +216,19 @@ int main(int argc, char** argv) {
     std::string out_dir;
     bool quiet = false, json = false;
     auto add_common = [](CLI::App* sub, CommonArgs& a) {
-        sub->add_option("scenario", a.scenario, "scenario file (TOML)")->required();
+        sub->add_option("scenario", a.scenario, "scenario file (TOML)")
+            ->check(non_empty())
+            ->required();
         sub->add_option("--engine", a.engine, "override the scenario's engine")
             ->check(CLI::IsMember({"md", "ed"}));
         sub->add_option("--set", a.sets, "override a key: key.path=value (TOML value)");
     };
     auto* run = app.add_subcommand("run", "run one simulation and write its results");
     add_common(run, run_args);
-    run->add_option("--out", out_dir, "output directory (new or empty; default: a fresh "
-                                      "<scenario>-<engine>.out[.N])");
+    run->add_option("--out", out_dir,
+                    "output directory (new or empty; default: a fresh "
+                    "<scenario>-<engine>.out[.N])")
+        ->check(non_empty());
     run->add_flag("--quiet", quiet, "no progress line");
     auto* check = app.add_subcommand("check", "validate a scenario and print derived parameters");
     add_common(check, check_args);
@@ -237,19 +241,26 @@ int main(int argc, char** argv) {
                                               "fit, draw PNG and SVG");
     paper->add_option("figure", paper_figure, "fig1, fig2, fig3, fig4, fig5 or all")->required();
     paper->add_flag("--quick", paper_options.quick, "fewer points and cycles (minutes)");
-    paper->add_option("--out", paper_options.out_dir,
-                      "output directory (default paper-FIG[-quick]; an existing one is resumed)");
+    paper
+        ->add_option("--out", paper_options.out_dir,
+                     "output directory (default paper-FIG[-quick]; an existing one is resumed)")
+        ->check(non_empty());
     paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)");
     paper->add_flag("--quiet", paper_quiet, "no progress line");
 
     std::string plot_dir, plot_x = "A0_omega", plot_y = "delta_h", plot_where, plot_out;
     bool plot_linear = false;
     auto* plot = app.add_subcommand("plot", "plot two stored observables of a sweep directory");
-    plot->add_option("dir", plot_dir, "sweep directory (with sweep.sqlite)")->required();
-    plot->add_option("--x", plot_x, "x: a store column or SQL expression (default A0_omega)");
-    plot->add_option("--y", plot_y, "y: a store column or SQL expression (default delta_h)");
+    plot->add_option("dir", plot_dir, "sweep directory (with sweep.sqlite)")
+        ->check(non_empty())
+        ->required();
+    plot->add_option("--x", plot_x, "x: a store column or SQL expression (default A0_omega)")
+        ->check(non_empty());
+    plot->add_option("--y", plot_y, "y: a store column or SQL expression (default delta_h)")
+        ->check(non_empty());
     plot->add_option("--where", plot_where, "SQL condition on the runs table");
-    plot->add_option("--out", plot_out, "output base name (default DIR/plot-Y-vs-X)");
+    plot->add_option("--out", plot_out, "output base name (default DIR/plot-Y-vs-X)")
+        ->check(non_empty());
     plot->add_flag("--linear", plot_linear, "linear axes (default log-log)");
 
     std::function<int()> analysis_action;

@@ -226,26 +226,92 @@ std::optional<RunRecord> ResultsStore::get(const std::string& run_id) const {
     return r;
 }
 
-std::vector<std::vector<std::optional<double>>>
-ResultsStore::select_numbers(const std::vector<std::string>& expressions,
-                             const std::string& where) const {
-    std::string cols;
-    for (const auto& e : expressions) cols += (cols.empty() ? "" : ", ") + e;
-    std::string sql = fmt::format("SELECT {} FROM runs", cols);
-    if (!where.empty()) sql += " WHERE " + where;
-    sql += " ORDER BY run_id";
-    std::unique_ptr<Statement> s;
-    try {
-        s = std::make_unique<Statement>(db_, sql);
-    } catch (const InputError&) {
-        throw InputError(fmt::format("--where \"{}\": {}", where, sqlite3_errmsg(db_)));
+namespace {
+
+/// Prepares sql, which must be exactly one statement (a second one, e.g. after a ';' in a
+/// --where text, is refused, never executed). Returns nullptr and sets error on failure.
+sqlite3_stmt* prepare_one(sqlite3* db, const std::string& sql, std::string& error) {
+    sqlite3_stmt* st = nullptr;
+    const char* tail = nullptr;
+    if (sqlite3_prepare_v2(db, sql.c_str(), static_cast<int>(sql.size()), &st, &tail) !=
+        SQLITE_OK) {
+        error = sqlite3_errmsg(db);
+        sqlite3_finalize(st);
+        return nullptr;
     }
+    if (!st) {
+        error = "empty";
+        return nullptr;
+    }
+    const std::string rest(tail ? tail : "");
+    if (rest.find_first_not_of(" \t\r\n") != std::string::npos) {
+        sqlite3_finalize(st);
+        error = "must be one SQL expression (a second statement follows it)";
+        return nullptr;
+    }
+    if (!sqlite3_stmt_readonly(st)) {
+        sqlite3_finalize(st);
+        error = "must only read the store";
+        return nullptr;
+    }
+    return st;
+}
+
+} // namespace
+
+std::vector<std::vector<std::optional<double>>>
+ResultsStore::select_numbers(const std::vector<std::string>& expressions, const std::string& where,
+                             const std::vector<std::string>& labels,
+                             const std::string& fixed_condition) const {
+    // Each piece is checked on its own first, so that an error names the option it came
+    // from (--x, --y, --where) and a --where holding more than one expression is refused.
+    std::string error;
+    for (std::size_t k = 0; k < expressions.size(); ++k) {
+        if (sqlite3_stmt* st =
+                prepare_one(db_, "SELECT (" + expressions[k] + ") FROM runs", error)) {
+            sqlite3_finalize(st);
+            continue;
+        }
+        const std::string label =
+            k < labels.size() ? labels[k] : fmt::format("expression {}", k + 1);
+        throw InputError(fmt::format("{} \"{}\": {}", label, expressions[k], error));
+    }
+    if (!where.empty()) {
+        if (sqlite3_stmt* st = prepare_one(db_, "SELECT 1 FROM runs WHERE (" + where + ")", error))
+            sqlite3_finalize(st);
+        else
+            throw InputError(fmt::format("--where \"{}\": {}", where, error));
+    }
+    std::string cols;
+    for (const auto& e : expressions) cols += (cols.empty() ? "(" : ", (") + e + ")";
+    std::string sql = fmt::format("SELECT {} FROM runs", cols);
+    std::string cond = fixed_condition;
+    if (!where.empty())
+        cond = cond.empty() ? "(" + where + ")" : "(" + cond + ") AND (" + where + ")";
+    if (!cond.empty()) sql += " WHERE " + cond;
+    sql += " ORDER BY run_id";
+    sqlite3_stmt* st = prepare_one(db_, sql, error);
+    if (!st) throw InputError(fmt::format("results store query: {} (in: {})", error, sql));
     std::vector<std::vector<std::optional<double>>> rows;
-    while (s->step() == SQLITE_ROW) {
+    while (true) {
+        const int rc = sqlite3_step(st);
+        if (rc == SQLITE_DONE) break;
+        if (rc != SQLITE_ROW) {
+            const std::string msg = sqlite3_errmsg(db_);
+            sqlite3_finalize(st);
+            throw InputError(fmt::format("results store query failed: {}", msg));
+        }
         std::vector<std::optional<double>> row;
-        for (std::size_t c = 0; c < expressions.size(); ++c) row.push_back(s->number(static_cast<int>(c)));
+        for (std::size_t c = 0; c < expressions.size(); ++c) {
+            const int col = static_cast<int>(c);
+            if (sqlite3_column_type(st, col) == SQLITE_NULL)
+                row.emplace_back();
+            else
+                row.emplace_back(sqlite3_column_double(st, col));
+        }
         rows.push_back(std::move(row));
     }
+    sqlite3_finalize(st);
     return rows;
 }
 

@@ -52,9 +52,14 @@ class ResultsStore {
     [[nodiscard]] std::optional<RunRecord> get(const std::string& run_id) const;
 
     /// Rows of numeric SQL expressions over the runs table (NULL -> nullopt), with an
-    /// optional SQL WHERE condition, ordered by run_id. Throws InputError for bad SQL.
+    /// optional SQL WHERE condition (the user's --where: exactly one expression, read only),
+    /// ordered by run_id. labels name the expressions in errors ("--x"); fixed_condition is
+    /// a condition of the caller's own, ANDed with where. Throws InputError for bad SQL,
+    /// naming the option it came from.
     [[nodiscard]] std::vector<std::vector<std::optional<double>>>
-    select_numbers(const std::vector<std::string>& expressions, const std::string& where) const;
+    select_numbers(const std::vector<std::string>& expressions, const std::string& where,
+                   const std::vector<std::string>& labels = {},
+                   const std::string& fixed_condition = "") const;
 
   private:
     void exec(const char* sql) const;

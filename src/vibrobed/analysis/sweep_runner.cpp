@@ -22,6 +22,15 @@ std::string store_path_for(const std::string& out_dir, const std::string& store_
     return store_path.empty() ? (fs::path(out_dir) / "sweep.sqlite").string() : store_path;
 }
 
+void prepare_sweep_directory(const std::string& out_dir) {
+    std::error_code ec;
+    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+        throw InputError(fmt::format("--out {}: exists and is not a directory", out_dir));
+    fs::create_directories(fs::path(out_dir) / "runs", ec);
+    if (ec)
+        throw InputError(fmt::format("--out {}: cannot be created ({})", out_dir, ec.message()));
+}
+
 namespace {
 
 /// A run directory's record; nullopt if incomplete or unreadable (then it is rerun and
@@ -90,7 +99,7 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
                       const std::function<void(const SweepProgress&)>& progress) {
     SweepReport rep;
     rep.planned = plan.size();
-    fs::create_directories(fs::path(o.out_dir) / "runs");
+    prepare_sweep_directory(o.out_dir);
     std::unique_ptr<ResultsStore> store;
     std::vector<const PlannedRun*> todo;
     if (o.use_store) {

@@ -51,6 +51,10 @@ struct SweepReport {
 /// The store file of a sweep directory: store_path, or DIR/sweep.sqlite.
 std::string store_path_for(const std::string& out_dir, const std::string& store_path = "");
 
+/// Creates DIR and DIR/runs if needed; throws InputError if DIR is a file or cannot be
+/// created.
+void prepare_sweep_directory(const std::string& out_dir);
+
 /// Runs every run of plan not yet done. progress is called (serialised) after each run.
 /// A run that throws (SimulationError, InputError) is recorded as failed (failures table,
 /// DIR/runs/<id>/error.txt) and the others continue.
