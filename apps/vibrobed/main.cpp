@@ -7,7 +7,10 @@
 #include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
+#include "vibrobed/io/output_check.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/state_csv.hpp"
+#include "vibrobed/io/text_file.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/paper/figure_plot.hpp"
 #include "vibrobed/paper/paper_figures.hpp"
@@ -17,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
@@ -33,6 +37,7 @@ struct CommonArgs {
     std::string scenario;
     std::string engine;
     std::vector<std::string> sets;
+    bool force = false;
 };
 
 RunConfig load(const CommonArgs& a) {
@@ -87,50 +92,136 @@ std::string default_out_dir(const std::string& scenario, EngineKind engine) {
     }
 }
 
+nlohmann::json resources_json(const ResourceEstimate& e) {
+    nlohmann::json parts = nlohmann::json::object();
+    for (const auto& p : e.memory) parts[p.what] = p.amount;
+    return {{"memory_bytes", e.memory_bytes},
+            {"memory_parts_bytes", parts},
+            {"work", e.work},
+            {"work_unit", e.work_unit},
+            {"output_bytes", e.output_bytes}};
+}
+
 int cmd_check(const CommonArgs& a, bool json) {
     const RunConfig c = load(a);
-    preflight(c);
+    const PreflightReport pre = preflight(c, default_limits(a.force));
     const auto d = derived_parameters(c);
     if (json) {
         nlohmann::json j;
         j["scenario"] = resolved_json(c);
         j["derived"] = d;
+        j["resources"] = resources_json(pre.estimate);
         std::cout << j.dump(2) << '\n';
         return 0;
     }
     std::cout << fmt::format("{}: valid ({} engine, N = {})\n", a.scenario, engine_name(c.engine),
-                             c.scenario.particles.count);
+                             pre.beads);
     for (const auto& [k, v] : d.items()) std::cout << fmt::format("  {:<28} {}\n", k, v.dump());
+    std::cout << fmt::format("  {:<28} memory {}, {:.3g} {}, output {}\n", "estimated",
+                             byte_text(pre.estimate.memory_bytes), pre.estimate.work,
+                             pre.estimate.work_unit, byte_text(pre.estimate.output_bytes));
     return 0;
+}
+
+/// A fresh directory for results that could not be written where asked: $TMPDIR, /tmp or
+/// the working directory. Empty if none can be made.
+std::string rescue_directory() {
+    std::vector<std::string> bases;
+    if (const char* t = std::getenv("TMPDIR"); t && *t) bases.emplace_back(t);
+    bases.emplace_back("/tmp");
+    bases.emplace_back(".");
+    for (const auto& b : bases) {
+        std::string templ = (fs::path(b) / "vibrobed-results-XXXXXX").string();
+        if (::mkdtemp(templ.data())) return templ;
+    }
+    return {};
+}
+
+/// Writes the files into dir (each atomically, summary.json last). Returns the first error
+/// ("" on success).
+std::string write_outputs(const std::string& dir,
+                          const std::vector<std::pair<std::string, std::string>>& files) {
+    try {
+        for (const auto& [name, content] : files)
+            write_file_atomic((fs::path(dir) / name).string(), content);
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return {};
 }
 
 int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const RunConfig c = load(a);
-    preflight(c);
+    const PreflightReport pre = preflight(c, default_limits(a.force));
     if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
-    prepare_output_directory(out_dir);
+    const bool created = prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
 
     std::unique_ptr<XyzWriter> xyz;
-    if (c.output.snapshot_interval > 0)
-        xyz = std::make_unique<XyzWriter>((fs::path(out_dir) / "snapshots.xyz").string(),
-                                          scenario_json, c.scenario.box.width);
+    RunResult r;
     Progress progress(!quiet && isatty(STDERR_FILENO));
-    RunCallbacks cb;
-    cb.progress = [&](double f) { progress.update(f); };
-    cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
-        if (xyz) xyz->write(s, cycle);
-    };
-    RunResult r = run_scenario(c, cb);
-    progress.finish();
+    try {
+        check_output_directory(out_dir, pre.estimate.output_bytes);
+        if (c.output.snapshot_interval > 0)
+            xyz = std::make_unique<XyzWriter>((fs::path(out_dir) / "snapshots.xyz").string(),
+                                              scenario_json, c.scenario.box.width);
+        RunCallbacks cb;
+        cb.progress = [&](double f) { progress.update(f); };
+        cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
+            if (xyz) xyz->write(s, cycle);
+        };
+        r = run_scenario(c, cb);
+        progress.finish();
+    } catch (...) {
+        // Nothing of a failed run is left behind: no temporaries, no empty directory.
+        progress.finish();
+        xyz.reset();
+        std::error_code ec;
+        if (created && fs::is_empty(out_dir, ec)) fs::remove(out_dir, ec);
+        throw;
+    }
 
-    const auto dir = fs::path(out_dir);
-    write_file_atomic((dir / "profile.csv").string(), profile_csv(r.measurement, scenario_json));
+    // Every result is in memory until it is written; if out_dir fails, somewhere else.
+    std::vector<std::pair<std::string, std::string>> files;
+    files.emplace_back("profile.csv", profile_csv(r.measurement, scenario_json));
     if (c.output.timeseries)
-        write_file_atomic((dir / "timeseries.csv").string(),
-                          timeseries_csv(r.measurement, scenario_json));
-    if (xyz) xyz->commit();
-    write_file_atomic((dir / "summary.json").string(), summary_json(c, r).dump(2) + "\n");
+        files.emplace_back("timeseries.csv", timeseries_csv(r.measurement, scenario_json));
+    {
+        const std::string header = comment_header(scenario_json);
+        std::vector<std::string> comments;
+        for (std::size_t b = 0, e; (e = header.find('\n', b)) != std::string::npos; b = e + 1)
+            comments.push_back(header.substr(b, e - b));
+        std::visit(
+            [&](const auto& snap) {
+                comments.push_back(
+                    fmt::format("# final state at t = {} s", number_text(snap.time)));
+                files.emplace_back("final.csv", write_state_csv(snap, comments));
+            },
+            r.final_state);
+    }
+    files.emplace_back("summary.json", summary_json(c, r).dump(2) + "\n");
+    std::string error;
+    if (xyz) try {
+            xyz->commit();
+        } catch (const std::exception& e) {
+            error = e.what();
+        }
+    if (error.empty()) error = write_outputs(out_dir, files);
+    if (!error.empty()) {
+        const std::string rescue = rescue_directory();
+        const std::string again =
+            rescue.empty() ? "no directory could be made" : write_outputs(rescue, files);
+        if (again.empty()) {
+            std::cerr << fmt::format("error: {}; the results were written to {} instead{}\n", error,
+                                     rescue, xyz ? " (snapshots.xyz is lost)" : "");
+        } else {
+            std::cerr << fmt::format("error: {}, and elsewhere too ({}); summary.json follows on "
+                                     "standard output\n",
+                                     error, again);
+            std::cout << files.back().second;
+        }
+        return 2;
+    }
 
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << '\n';
     const auto& o = r.observables;
@@ -222,6 +313,9 @@ int main(int argc, char** argv) {
         sub->add_option("--engine", a.engine, "override the scenario's engine")
             ->check(CLI::IsMember({"md", "ed"}));
         sub->add_option("--set", a.sets, "override a key: key.path=value (TOML value)");
+        sub->add_flag("--force", a.force,
+                      "run although the estimated memory or work exceeds its limit "
+                      "(docs/reliability.md)");
     };
     auto* run = app.add_subcommand("run", "run one simulation and write its results");
     add_common(run, run_args);

@@ -10,7 +10,8 @@ configure_file(core/version.hpp.in ${PROJECT_BINARY_DIR}/generated/vibrobed/core
 add_library(vibrobed_observe INTERFACE)
 target_link_libraries(vibrobed_observe INTERFACE vibrobed_core)
 
-add_library(vibrobed_scenario STATIC scenario/scenario.cpp scenario/initial_state.cpp)
+add_library(vibrobed_scenario STATIC scenario/scenario.cpp scenario/initial_state.cpp
+  scenario/state_validation.cpp)
 target_link_libraries(vibrobed_scenario PUBLIC vibrobed_core PRIVATE fmt::fmt)
 vibrobed_warnings(vibrobed_scenario)
 
@@ -29,12 +30,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ed/CMakeLists.txt)
   add_subdirectory(ed)
 endif()
 
-add_library(vibrobed_io STATIC io/scenario_toml.cpp io/text_file.cpp io/writers.cpp)
+add_library(vibrobed_io STATIC io/scenario_toml.cpp io/state_csv.cpp io/text_file.cpp io/output_check.cpp
+  io/writers.cpp)
 target_link_libraries(vibrobed_io PUBLIC vibrobed_scenario vibrobed_observe nlohmann_json::nlohmann_json
                                   PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
 vibrobed_warnings(vibrobed_io)
 
-add_library(vibrobed_runner STATIC runner/run.cpp)
+add_library(vibrobed_runner STATIC runner/run.cpp runner/preflight.cpp)
 target_link_libraries(vibrobed_runner PUBLIC vibrobed_io vibrobed_md PRIVATE fmt::fmt)
 if(TARGET vibrobed_ed)
   target_link_libraries(vibrobed_runner PUBLIC vibrobed_ed)

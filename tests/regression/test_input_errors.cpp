@@ -59,7 +59,7 @@ TEST_F(InputErrors, InfiniteFrequencyIsNotFinite) {
 
 TEST_F(InputErrors, TinyFrequencyBlamesTheFrequencyNotTheAmplitude) {
     // alpha g / omega^2 overflows: the key the user gave is drive.frequency.
-    expect_refused("drive.frequency=1e-308", {"drive.frequency = 1e-308", "amplitude"},
+    expect_refused("drive.frequency=1e-308", {"drive.frequency = 1e-308", "A0 = inf"},
                    {"drive.amplitude ="});
 }
 

@@ -80,7 +80,7 @@ class InputError : public std::runtime_error {
     if (std::isnan(v)) return "nan";
     if (std::isinf(v)) return v > 0.0 ? "inf" : "-inf";
     char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
     std::string s(buf, r.ptr);
     if (s.find_first_of(".e") == std::string::npos) s += ".0";
     return s;

@@ -2,10 +2,12 @@
 // RunConfig: everything one run needs, as parsed from a scenario file: the physical
 // Scenario plus engine choice, engine options, the measurement protocol and output choices.
 #include "vibrobed/ed/ed_options.hpp"
+#include "vibrobed/io/state_csv.hpp"
 #include "vibrobed/md/md_options.hpp"
 #include "vibrobed/scenario/scenario.hpp"
 
 #include <cstddef>
+#include <memory>
 #include <string>
 
 namespace vibrobed {
@@ -47,6 +49,9 @@ struct RunConfig {
     EdOptions ed;
     RunSpec run;
     OutputSpec output;
+    /// The state CSV of particles.initial, read once when the scenario is parsed (so the
+    /// run uses exactly the bytes whose digest is in its run id); null for packings.
+    std::shared_ptr<const StateFile> initial_file;
 
     /// Cycle period T [s]: 1/f, or run.cycle_period without a drive frequency.
     [[nodiscard]] double period() const {

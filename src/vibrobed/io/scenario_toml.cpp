@@ -148,16 +148,6 @@ void require_positive(const std::string& key, double v, const char* unit) {
         throw InputError(key, number_text(v), fmt::format("must be finite and > 0 [{}]", unit));
 }
 
-/// A derived quantity that must be finite and > 0; otherwise the error names the key whose
-/// value made it so.
-void require_derived(const std::string& key, double given, double derived,
-                     const std::string& what) {
-    if (!(derived > 0.0 && std::isfinite(derived)))
-        throw InputError(
-            key, number_text(given),
-            fmt::format("gives {} = {}, which must be finite and > 0", what, number_text(derived)));
-}
-
 } // namespace
 
 RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
@@ -216,6 +206,17 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                   "initial_speed", "random_height_factor"});
         if (p.initial != InitialPlacement::file && !r.has("count"))
             throw InputError::missing("particles.count", "required (number of beads N)");
+        if (p.initial == InitialPlacement::file) {
+            // N comes from the file; a count, if given, must agree with it.
+            c.initial_file = std::make_shared<const StateFile>(
+                read_state_csv(p.initial_file, s.dim, "particles.initial"));
+            if (r.has("count") && p.count != c.initial_file->beads)
+                throw InputError("particles.count", number_text(p.count),
+                                 fmt::format("the file particles.initial = \"{}\" holds {} beads "
+                                             "(leave count out with a CSV file)",
+                                             init, c.initial_file->beads));
+            p.count = c.initial_file->beads;
+        }
     }
     // [box]
     {
@@ -276,24 +277,54 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         if (A && f) s.drive = {*A, *f};
         else if (f && alpha) {
             const double w = 2.0 * std::numbers::pi * *f;
-            const double amp = *alpha * s.gravity / (w * w);
-            if (!std::isfinite(amp))
-                throw InputError("drive.frequency", number_text(*f),
-                                 fmt::format("with drive.acceleration = {} gives the amplitude "
-                                             "A0 = alpha g/omega^2 = {} m, which must be finite",
-                                             number_text(*alpha), number_text(amp)));
-            s.drive = {amp, *f};
+            s.drive = {*alpha * s.gravity / (w * w), *f};
         } else if (A && alpha) {
             if (!(*A > 0.0) || !(*alpha > 0.0))
                 throw InputError("drive.amplitude", number_text(*A),
                                  "with drive.acceleration both must be > 0 to fix the frequency");
             const double w = std::sqrt(*alpha * s.gravity / *A);
-            require_derived("drive.amplitude", *A, w / (2.0 * std::numbers::pi),
-                            fmt::format("with drive.acceleration = {} the frequency f [1/s]",
-                                        number_text(*alpha)));
             s.drive = {*A, w / (2.0 * std::numbers::pi)};
         } else if (A) {
             s.drive = {0.0, 0.0};
+        }
+        // The derived drive must be ordinary numbers: A0 and f normal and positive (or A0 = 0
+        // as given), the plate's peak speed A0 omega and acceleration A0 omega^2 finite. The
+        // error names the given key farthest from an ordinary value (A0 ~ 1 mm, f ~ 50 Hz,
+        // alpha ~ 5, g ~ 9.81 m/s^2), and the message all of them.
+        if (s.drive.frequency > 0.0) {
+            const auto& d = s.drive;
+            const bool amp_ok = std::isnormal(d.amplitude) || (A && *A == 0.0);
+            const bool ok = amp_ok && std::isnormal(d.frequency) && std::isfinite(d.max_speed()) &&
+                            std::isfinite(d.max_acceleration()) &&
+                            (d.amplitude == 0.0 || std::isnormal(d.max_acceleration()));
+            if (!ok) {
+                struct Given {
+                    const char* key;
+                    double value, typical;
+                };
+                std::vector<Given> keys;
+                if (A) keys.push_back({"drive.amplitude", *A, 1e-3});
+                if (f) keys.push_back({"drive.frequency", *f, 50.0});
+                if (alpha) keys.push_back({"drive.acceleration", *alpha, 5.0});
+                if (alpha) keys.push_back({"gravity.g", s.gravity, 9.81});
+                auto farness = [](const Given& g) {
+                    return g.value > 0.0 ? std::abs(std::log10(g.value / g.typical)) : 0.0;
+                };
+                const Given* worst = &keys.front();
+                std::string all;
+                for (const auto& g : keys) {
+                    if (farness(g) > farness(*worst)) worst = &g;
+                    all += fmt::format("{}{} = {}", all.empty() ? "" : ", ", g.key,
+                                       number_text(g.value));
+                }
+                throw InputError(worst->key, number_text(worst->value),
+                                 fmt::format("{} give A0 = {} m, f = {} 1/s, A0 omega = {} m/s, "
+                                             "A0 omega^2 = {} m/s^2: they must be finite, "
+                                             "and A0 and f normal positive numbers",
+                                             all, number_text(d.amplitude),
+                                             number_text(d.frequency), number_text(d.max_speed()),
+                                             number_text(d.max_acceleration())));
+            }
         }
     }
     // [contact]: (restitution, contact_time) or (stiffness_per_mass, damping) (Eqs. 5-9).
@@ -442,8 +473,9 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                                       "stiffness_per_mass and damping)");
         if (c.md.timestep > 0.0 && c.md.timestep >= tc / 10.0)
             throw InputError("md.timestep", number_text(c.md.timestep),
-                             fmt::format("must be < t_c/10 = {} [s] (the paper uses t_MD < t_c/40)",
-                                         number_text(tc / 10.0)));
+                             fmt::format("must be < t_c/10 = {} [s] (contact.contact_time = {} "
+                                         "s; the paper uses t_MD < t_c/40)",
+                                         number_text(tc / 10.0), number_text(tc)));
     } else if (c.ed.tc_model && !(tc > 0.0)) {
         throw InputError::missing("contact.contact_time",
                                   "required by the ED TC model (ed.tc_model = true); give t_c [s] "

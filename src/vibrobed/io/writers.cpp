@@ -3,6 +3,8 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 
@@ -10,7 +12,7 @@ namespace vibrobed {
 
 namespace fs = std::filesystem;
 
-void prepare_output_directory(const std::string& dir) {
+bool prepare_output_directory(const std::string& dir) {
     std::error_code ec;
     if (fs::exists(dir, ec)) {
         if (!fs::is_directory(dir, ec))
@@ -19,21 +21,33 @@ void prepare_output_directory(const std::string& dir) {
             throw InputError(fmt::format("--out {}: exists and is not empty; nothing is "
                                          "overwritten, choose a new directory",
                                          dir));
-        return;
+        return false;
     }
     fs::create_directories(dir, ec);
     if (ec) throw InputError(fmt::format("--out {}: cannot be created ({})", dir, ec.message()));
+    return true;
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
     const std::string tmp = path + ".tmp";
+    std::error_code ec;
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         out << content;
         out.flush();
-        if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp));
+        if (!out) {
+            const int err = errno;
+            out.close();
+            fs::remove(tmp, ec); // never leave a partial temporary behind
+            throw std::runtime_error(fmt::format("cannot write {} ({})", path, std::strerror(err)));
+        }
     }
-    fs::rename(tmp, path);
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        std::error_code ignored;
+        fs::remove(tmp, ignored);
+        throw std::runtime_error(fmt::format("cannot write {} ({})", path, ec.message()));
+    }
 }
 
 std::string comment_header(const nlohmann::json& scenario) {
@@ -103,10 +117,24 @@ template <int Dim> void XyzWriter::write(const Snapshot<Dim>& s, std::size_t cyc
     ++frames_;
 }
 
+XyzWriter::~XyzWriter() {
+    if (committed_) return;
+    out_.close();
+    std::error_code ec;
+    fs::remove(path_ + ".tmp", ec);
+}
+
 void XyzWriter::commit() {
     out_.flush();
+    const bool ok = static_cast<bool>(out_);
     out_.close();
-    fs::rename(path_ + ".tmp", path_);
+    std::error_code ec;
+    if (ok) fs::rename(path_ + ".tmp", path_, ec);
+    if (!ok || ec) {
+        fs::remove(path_ + ".tmp", ec);
+        throw std::runtime_error(fmt::format("cannot write {} (the disk may be full)", path_));
+    }
+    committed_ = true;
 }
 
 template void XyzWriter::write<2>(const Snapshot<2>&, std::size_t);

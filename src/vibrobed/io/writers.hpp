@@ -12,10 +12,11 @@
 namespace vibrobed {
 
 /// Creates the output directory; throws InputError if it exists and is not empty, so
-/// nothing already written is ever overwritten.
-void prepare_output_directory(const std::string& dir);
+/// nothing already written is ever overwritten. Returns true if it created the directory.
+bool prepare_output_directory(const std::string& dir);
 
-/// Writes content to path atomically (path.tmp, then rename).
+/// Writes content to path atomically (path.tmp, then rename). On failure the temporary is
+/// removed and std::runtime_error names the path and the reason.
 void write_file_atomic(const std::string& path, const std::string& content);
 
 /// "# vibrobed VERSION engine=E seed=S" and "# scenario: {json}" lines for CSV/XYZ files.
@@ -32,8 +33,13 @@ std::string timeseries_csv(const Measurement& m, const nlohmann::json& scenario)
 class XyzWriter {
   public:
     XyzWriter(std::string path, nlohmann::json scenario, double box_width);
+    /// Removes the temporary file unless commit() succeeded.
+    ~XyzWriter();
+    XyzWriter(const XyzWriter&) = delete;
+    XyzWriter& operator=(const XyzWriter&) = delete;
     template <int Dim> void write(const Snapshot<Dim>& s, std::size_t cycle);
-    /// Closes and renames the file into place.
+    /// Closes and renames the file into place; throws std::runtime_error (removing the
+    /// temporary) if any frame could not be written.
     void commit();
     [[nodiscard]] std::size_t frames() const { return frames_; }
 
@@ -43,6 +49,7 @@ class XyzWriter {
     nlohmann::json scenario_;
     double width_;
     std::size_t frames_ = 0;
+    bool committed_ = false;
 };
 
 extern template void XyzWriter::write<2>(const Snapshot<2>&, std::size_t);

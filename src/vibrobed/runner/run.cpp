@@ -103,21 +103,16 @@ nlohmann::json derived_parameters(const RunConfig& c) {
     return d;
 }
 
-void preflight(const RunConfig& c) {
-    c.scenario.validate();
-    if (c.scenario.dim != 2)
-        throw InputError("dimension", number_text(c.scenario.dim), "only 2 is available");
-    (void)build_initial_state<2>(c.scenario);
-}
-
 RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
     const auto start = std::chrono::steady_clock::now();
     c.scenario.validate();
     if (c.scenario.dim != 2)
         throw InputError("dimension", number_text(c.scenario.dim), "only 2 is available");
+    check_engine_parameters(c);
     RunResult out;
     out.derived = derived_parameters(c);
-    const auto init = build_initial_state<2>(c.scenario);
+    const auto init = initial_state<2>(c);
+    validate_initial_state<2>(c, init);
     if (c.engine == EngineKind::md) {
         MdOptions o = c.md;
         o.timestep = md_resolve_timestep(c.scenario, c.md, sample_interval(c));

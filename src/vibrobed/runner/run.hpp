@@ -5,6 +5,7 @@
 #include "vibrobed/observe/engine.hpp"
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/observe/snapshot.hpp"
+#include "vibrobed/runner/preflight.hpp"
 
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -38,10 +39,6 @@ struct RunResult {
     double wall_seconds = 0.0;
 };
 
-/// Everything that can fail before a run starts (validation, building the initial state:
-/// beads that do not fit, unreadable CSV). Throws InputError.
-void preflight(const RunConfig& config);
-
 /// Derived parameters of a configuration, without running (vibrobed check).
 nlohmann::json derived_parameters(const RunConfig& config);
 
@@ -49,8 +46,10 @@ nlohmann::json derived_parameters(const RunConfig& config);
 /// (resolved), "derived", "diagnostics", "warnings" and "wall_seconds" (docs/FORMATS.md).
 nlohmann::json summary_json(const RunConfig& config, const RunResult& result);
 
-/// Runs one simulation. Throws InputError for configurations the engine cannot run and
-/// SimulationError for a physics breakdown.
+/// Runs one simulation. Throws InputError for configurations the engine cannot run (it
+/// checks the scenario, the engine's parameters and the initial state as preflight does,
+/// but not the resource limits: callers check those with preflight) and SimulationError
+/// for a physics breakdown.
 RunResult run_scenario(const RunConfig& config, const RunCallbacks& callbacks = {});
 
 } // namespace vibrobed

@@ -6,8 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <fstream>
-#include <sstream>
+#include <stdexcept>
 
 namespace vibrobed {
 namespace {
@@ -205,35 +204,6 @@ std::size_t lattice_capacity(const Scenario& s) {
     return (nrows + 1) / 2 * rows.even + nrows / 2 * rows.odd;
 }
 
-ParticleState<2> read_initial_csv(const std::string& path, const Scenario& s) {
-    std::ifstream in(path);
-    if (!in)
-        throw InputError(fmt::format("particles.initial = \"{}\": cannot open the file", path));
-    ParticleState<2> st;
-    std::string line;
-    std::size_t lineno = 0;
-    while (std::getline(in, line)) {
-        ++lineno;
-        if (line.empty() || line[0] == '#') continue;
-        if (lineno == 1 && line.find_first_of("abcdefghijklmnopqrstuvwxyz") != std::string::npos)
-            continue; // header
-        std::replace(line.begin(), line.end(), ',', ' ');
-        std::istringstream ss(line);
-        double x = 0, z = 0, vx = 0, vz = 0, d = 0;
-        if (!(ss >> x >> z >> vx >> vz >> d) || !(d > 0.0))
-            throw InputError(fmt::format("particles.initial = \"{}\": line {} is not "
-                                         "x,z,vx,vz,diameter with diameter > 0",
-                                         path, lineno));
-        st.position.push_back(Vec<2>{{x, z}});
-        st.velocity.push_back(Vec<2>{{vx, vz}});
-        st.diameter.push_back(d);
-    }
-    if (st.position.empty())
-        throw InputError(fmt::format("particles.initial = \"{}\": the file holds no beads", path));
-    (void)s;
-    return st;
-}
-
 template <int Dim> ParticleState<Dim> build_initial_state(const Scenario& s) {
     ParticleState<Dim> st;
     if (s.particles.initial == InitialPlacement::lattice) {
@@ -251,18 +221,23 @@ template <int Dim> ParticleState<Dim> build_initial_state(const Scenario& s) {
     } else if (s.particles.initial == InitialPlacement::random) {
         st = random_placement<Dim>(s);
     } else {
-        if constexpr (Dim == 2) st = read_initial_csv(s.particles.initial_file, s);
-        else
-            throw InputError("particles.initial", "\"" + s.particles.initial_file + "\"",
-                             "CSV input is 2D only");
+        throw std::invalid_argument("build_initial_state: a state CSV is read with "
+                                    "read_state_csv (io/state_csv.hpp), not built");
     }
+    complete_initial_state(s, st);
+    return st;
+}
+
+template <int Dim> void complete_initial_state(const Scenario& s, ParticleState<Dim>& st) {
     st.mass.resize(st.size());
     for (std::size_t i = 0; i < st.size(); ++i) st.mass[i] = s.mass_of(st.diameter[i]);
     set_velocities(s, st);
-    return st;
 }
 
 template ParticleState<2> build_initial_state<2>(const Scenario&);
 template ParticleState<3> build_initial_state<3>(const Scenario&);
+template void complete_initial_state<1>(const Scenario&, ParticleState<1>&);
+template void complete_initial_state<2>(const Scenario&, ParticleState<2>&);
+template void complete_initial_state<3>(const Scenario&, ParticleState<3>&);
 
 } // namespace vibrobed

@@ -20,16 +20,20 @@ template <int Dim> struct ParticleState {
     [[nodiscard]] std::size_t size() const { return position.size(); }
 };
 
-/// Builds the initial state: diameters from RngStream::diameters, positions from the
-/// placement recipe (lattice: triangular close packing on the plate, rows alternating
-/// floor(L/d) and floor(L/d)-1 beads between walls; random: random sequential addition of
-/// non-overlapping beads in a region random_height_factor dense heights high; file: CSV),
-/// velocities zero or Gaussian with the given RMS speed and zero mean.
-/// Throws InputError when the beads do not fit.
+/// Builds the initial state of a packing: diameters from RngStream::diameters, positions
+/// from the placement recipe (lattice: triangular close packing on the plate, rows
+/// alternating floor(L/d) and floor(L/d)-1 beads between walls; random: random sequential
+/// addition of non-overlapping beads in a region random_height_factor dense heights high),
+/// velocities zero or Gaussian with the given RMS speed and zero mean. A state CSV
+/// (InitialPlacement::file) is read by io/state_csv.hpp instead (std::invalid_argument
+/// here). Throws InputError when the beads do not fit.
 template <int Dim> ParticleState<Dim> build_initial_state(const Scenario& scenario);
 
-/// Reads a CSV of x,z,vx,vz,diameter rows (2D; a header line is allowed).
-ParticleState<2> read_initial_csv(const std::string& path, const Scenario& scenario);
+/// Completes a state with positions, velocities and diameters (a packing, or a state CSV):
+/// masses from the density, and with initial_velocity = "random" Gaussian velocities that
+/// replace the given ones (with "zero", a packing's velocities are zero and a file's are
+/// kept).
+template <int Dim> void complete_initial_state(const Scenario& scenario, ParticleState<Dim>& state);
 
 /// Number of beads a triangular lattice of spacing d holds in a box of width L and height H
 /// (the capacity check for boxes with a lid or a periodic top).

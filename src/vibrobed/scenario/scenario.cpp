@@ -49,7 +49,7 @@ std::vector<InputError> Scenario::problems() const {
         p.polydispersity < 1.0) {
         const double m_min = mass_of(min_diameter()), m_max = mass_of(max_diameter());
         if (!positive_normal(m_min) || !positive_normal(m_max)) {
-            const bool tiny = !(m_min > 0.0) || !std::isnormal(m_min);
+            const bool tiny = !(m_min > 0.0) || (std::isfinite(m_min) && !std::isnormal(m_min));
             bad(tiny ? "particles.diameter" : "particles.density",
                 num(tiny ? p.diameter : p.density),
                 fmt::format("gives a bead mass rho_s pi d^3/6 between {} and {} kg: it must be a "

@@ -1,0 +1,535 @@
+#include "vibrobed/runner/preflight.hpp"
+
+#include "vibrobed/contact/spring_dashpot.hpp"
+#include "vibrobed/core/dimension.hpp"
+#include "vibrobed/core/error.hpp"
+#include "vibrobed/io/text_file.hpp"
+#include "vibrobed/md/md_engine.hpp"
+#include "vibrobed/observe/com_height.hpp"
+#include "vibrobed/scenario/state_validation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace vibrobed {
+namespace {
+
+std::string num(double v) { return number_text(v); }
+
+double sample_interval(const RunConfig& c) {
+    return c.period() / static_cast<double>(c.run.samples_per_cycle);
+}
+
+/// The value of a scenario key as text, for messages.
+std::string value_of(const RunConfig& c, const std::string& key) {
+    const Scenario& s = c.scenario;
+    if (key == "particles.count") return number_text(s.particles.count);
+    if (key == "particles.diameter") return num(s.particles.diameter);
+    if (key == "particles.initial_speed") return num(s.particles.initial_speed);
+    if (key == "particles.random_height_factor") return num(s.particles.random_height_factor);
+    if (key == "particles.initial") return "\"" + s.particles.initial_file + "\"";
+    if (key == "box.width") return num(s.box.width);
+    if (key == "box.height") return num(s.box.height);
+    if (key == "gravity.g") return num(s.gravity);
+    if (key == "drive.amplitude") return num(s.drive.amplitude);
+    if (key == "drive.frequency") return num(s.drive.frequency);
+    if (key == "contact.contact_time") return num(s.contact.contact_time);
+    if (key == "md.timestep") return num(c.md.timestep);
+    if (key == "md.skin") return num(c.md.skin);
+    if (key == "ed.resting_speed") return num(c.ed.resting_speed);
+    if (key == "run.transient_cycles") return number_text(c.run.transient_cycles);
+    if (key == "run.measure_cycles") return number_text(c.run.measure_cycles);
+    if (key == "run.samples_per_cycle") return number_text(c.run.samples_per_cycle);
+    if (key == "run.cycle_period") return num(c.run.cycle_period);
+    if (key == "output.profile_bins") return number_text(c.output.profile_bins);
+    if (key == "output.snapshot_interval") return number_text(c.output.snapshot_interval);
+    return "?";
+}
+
+/// Beads per unit cell of the densest packing in D dimensions (per d^D): 2D triangular
+/// 2/sqrt(3), 3D fcc sqrt(2); 1D 1.
+double packing_number_density(int dim) {
+    return dim == 1 ? 1.0 : dim == 2 ? 2.0 / std::sqrt(3.0) : std::sqrt(2.0);
+}
+/// Volume of the unit ball in D dimensions (2, pi, 4 pi/3).
+double ball_volume(int dim) {
+    return dim == 1 ? 2.0 : dim == 2 ? std::numbers::pi : 4.0 * std::numbers::pi / 3.0;
+}
+
+/// The MD contact of two d0 beads and of a bead with a wall (docs/physics.md), from
+/// (epsilon, t_c); the checks below make sure every number is ordinary before the engine
+/// builds it.
+struct MdContact {
+    double omega0_sq = 0.0;      ///< K/m_red [1/s^2]
+    double gamma = 0.0;          ///< [1/s]
+    double wall_omega0_sq = 0.0; ///< K_w/m [1/s^2]
+    double wall_gamma = 0.0;     ///< [1/s]
+};
+
+MdContact md_contact(const Scenario& s) {
+    const double tc = s.contact.contact_time;
+    const double w = std::numbers::pi / tc;
+    MdContact m;
+    m.gamma = -std::log(s.contact.restitution) / tc;
+    m.omega0_sq = w * w + m.gamma * m.gamma;
+    m.wall_gamma = -std::log(s.contact.wall_restitution) / tc;
+    m.wall_omega0_sq = w * w + m.wall_gamma * m.wall_gamma;
+    return m;
+}
+
+/// Largest penetration [m] of a contact with omega0^2, gamma hit at speed v (Eq. 10).
+double overlap_at(double omega0_sq, double gamma, double v) {
+    const SpringDashpot sd{omega0_sq, gamma};
+    return sd.max_overlap(v, 1.0);
+}
+
+/// The given key whose value is farthest from an ordinary one, for errors about a quantity
+/// several keys set.
+struct Candidate {
+    std::string key;
+    double value, typical;
+};
+const Candidate& farthest(const std::vector<Candidate>& v) {
+    const Candidate* w = &v.front();
+    auto far = [](const Candidate& c) {
+        return c.value > 0.0 && c.typical > 0.0 ? std::abs(std::log10(c.value / c.typical)) : 0.0;
+    };
+    for (const auto& c : v)
+        if (far(c) > far(*w)) w = &c;
+    return *w;
+}
+std::string listing(const std::vector<Candidate>& v) {
+    std::string s;
+    for (const auto& c : v)
+        s +=
+            fmt::format("{}{} = {}", s.empty() ? "" : ", ", c.key,
+                        c.key == "particles.count" ? fmt::format("{:.0f}", c.value) : num(c.value));
+    return s;
+}
+
+/// Number of beads in layers of n_b (N/n_b, at least 1).
+double layers_of(const Scenario& s) {
+    const double nb =
+        s.dim == 2 ? beads_per_layer(s.box.width, s.particles.diameter, s.box.periodic_sides())
+                   : 1.0;
+    return std::max(1.0, static_cast<double>(s.particles.count) / std::max(1.0, nb));
+}
+
+/// The largest initial speed [m/s]: the file's, or the RMS speed of random velocities.
+double initial_speed_scale(const RunConfig& c) {
+    if (c.scenario.particles.initial_velocity == InitialVelocity::random)
+        return c.scenario.particles.initial_speed;
+    if (!c.initial_file) return 0.0;
+    return std::visit(
+        [](const auto& st) {
+            double v = 0.0;
+            for (const auto& u : st.velocity) v = std::max(v, norm(u));
+            return v;
+        },
+        c.initial_file->state);
+}
+
+void check_md(const RunConfig& c) {
+    const Scenario& s = c.scenario;
+    const double tc = s.contact.contact_time;
+    const MdContact m = md_contact(s);
+    if (!std::isnormal(m.omega0_sq) || !std::isnormal(m.wall_omega0_sq) ||
+        !std::isfinite(m.gamma) || !std::isfinite(m.wall_gamma))
+        throw InputError("contact.contact_time", num(tc),
+                         fmt::format("gives K/m_red = (pi/t_c)^2 + gamma^2 = {} 1/s^2 and gamma = "
+                                     "{} 1/s (wall: {} 1/s^2, {} 1/s): they must be finite and "
+                                     "normal",
+                                     num(m.omega0_sq), num(m.gamma), num(m.wall_omega0_sq),
+                                     num(m.wall_gamma)));
+    // The time step and the steps per cycle.
+    const double dt_c = md_min_contact_time(s);
+    const double dt = md_resolve_timestep(s, c.md, sample_interval(c));
+    const std::string dt_key = c.md.timestep > 0.0 ? "md.timestep" : "contact.contact_time";
+    const double dt_value = c.md.timestep > 0.0 ? c.md.timestep : tc;
+    if (!(std::isnormal(dt_c) && std::isnormal(dt) && dt > 0.0))
+        throw InputError(dt_key, num(dt_value),
+                         fmt::format("gives the MD time step {} s (t_c,min = {} s): it must be a "
+                                     "normal positive number",
+                                     num(dt), num(dt_c)));
+    const double steps = c.period() / dt;
+    if (!std::isfinite(steps))
+        throw InputError(dt_key, num(dt_value),
+                         fmt::format("gives {} MD steps per cycle of {} s: not finite", num(steps),
+                                     num(c.period())));
+    // Certain breakdowns: the MD engine stops when a penetration exceeds half the smallest
+    // diameter (beads pass through each other). Refuse what reaches it by construction.
+    const double half_d = 0.5 * s.min_diameter();
+    // (1) At rest, the bottom contact carries the bed's weight, N/n_b layers of beads:
+    //     m g layers = K_pair delta = (m/2) omega0^2 delta, and m omega_w^2 delta at the plate.
+    const double layers = layers_of(s);
+    const double sag_pair = 2.0 * layers * s.gravity / m.omega0_sq;
+    const double sag_wall = s.box.has_plate() ? layers * s.gravity / m.wall_omega0_sq : 0.0;
+    const double sag = std::max(sag_pair, sag_wall);
+    if (!(sag < half_d)) {
+        const std::vector<Candidate> keys = {
+            {"contact.contact_time", tc, 1e-4},
+            {"gravity.g", s.gravity, 9.81},
+            {"particles.count", static_cast<double>(s.particles.count), 100.0},
+            {"particles.diameter", s.particles.diameter, 1e-3}};
+        const auto& w = farthest(keys);
+        throw InputError(w.key,
+                         w.key == "particles.count" ? number_text(s.particles.count) : num(w.value),
+                         fmt::format("the contacts are too soft for the bed's weight: {} press the "
+                                     "bottom beads {} m = {:.3g} d into each other or the plate at "
+                                     "rest, beyond d/2 where beads pass through each other (use "
+                                     "a shorter contact_time)",
+                                     listing(keys), num(sag), sag / s.particles.diameter));
+    }
+    // (2) A bead moving at the largest initial speed hits one at rest (or a wall).
+    const double v0 = initial_speed_scale(c);
+    if (v0 > 0.0) {
+        const double x = std::max(overlap_at(m.omega0_sq, m.gamma, v0),
+                                  overlap_at(m.wall_omega0_sq, m.wall_gamma, v0));
+        if (!(x < half_d)) {
+            const bool from_file = s.particles.initial_velocity != InitialVelocity::random;
+            throw InputError(from_file ? "particles.initial" : "particles.initial_speed",
+                             from_file ? "\"" + s.particles.initial_file + "\"" : num(v0),
+                             fmt::format("an impact at the initial speed {} m/s penetrates {} m = "
+                                         "{:.3g} d with contact.contact_time = {} s, beyond d/2 "
+                                         "where beads pass through each other in MD",
+                                         num(v0), num(x), x / s.particles.diameter, num(tc)));
+        }
+    }
+    // (3) The plate at its peak speed A0 omega meets a bead at rest.
+    if (s.box.has_plate() && s.drive.moving()) {
+        const double v = s.drive.max_speed();
+        const double x = overlap_at(m.wall_omega0_sq, m.wall_gamma, v);
+        if (!(x < half_d)) {
+            const std::vector<Candidate> keys = {{"drive.amplitude", s.drive.amplitude, 1e-3},
+                                                 {"drive.frequency", s.drive.frequency, 50.0},
+                                                 {"contact.contact_time", tc, 1e-4}};
+            const auto& w = farthest(keys);
+            throw InputError(w.key, num(w.value),
+                             fmt::format("{} give a plate speed A0 omega = {} m/s that presses a "
+                                         "resting bead {} m = {:.3g} d into the plate, beyond d/2 "
+                                         "where MD breaks down",
+                                         listing(keys), num(v), num(x), x / s.particles.diameter));
+        }
+    }
+}
+
+void check_ed(const RunConfig& c) {
+    const Scenario& s = c.scenario;
+    // The automatic resting speed (EdOptions::resting_speed) must be an ordinary number.
+    const double g_ref = s.gravity > 0.0 ? s.gravity : s.drive.max_acceleration();
+    const double v_rest = c.ed.resting_speed > 0.0
+                              ? c.ed.resting_speed
+                              : std::max(0.5 * g_ref * s.contact.contact_time,
+                                         1e-5 * std::sqrt(g_ref * s.max_diameter()));
+    if (!std::isfinite(v_rest))
+        throw InputError(
+            c.ed.resting_speed > 0.0 ? "ed.resting_speed" : "contact.contact_time",
+            num(c.ed.resting_speed > 0.0 ? c.ed.resting_speed : s.contact.contact_time),
+            fmt::format("gives the resting speed {} m/s: it must be finite", num(v_rest)));
+    const double limit = max_box_extent_in_diameters * s.max_diameter();
+    if (c.ed.grid_height > limit)
+        throw InputError("ed.grid_height", num(c.ed.grid_height),
+                         fmt::format("must be at most {:.0e} bead diameters ({} m)",
+                                     max_box_extent_in_diameters, num(limit)));
+}
+
+std::string bytes(double b) { return byte_text(b); }
+
+} // namespace
+
+std::optional<double> available_memory_bytes() {
+    std::ifstream in("/proc/meminfo");
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.rfind("MemAvailable:", 0) != 0) continue;
+        std::istringstream ss(line.substr(13));
+        double kib = 0.0;
+        if (ss >> kib) return kib * 1024.0;
+    }
+    return std::nullopt;
+}
+
+ResourceLimits default_limits(bool force) {
+    ResourceLimits l;
+    l.memory_bytes = available_memory_bytes();
+    l.memory_source = l.memory_bytes ? "available on this machine (MemAvailable)" : "";
+    l.force = force;
+    return l;
+}
+
+void check_engine_parameters(const RunConfig& c) {
+    if (c.engine == EngineKind::md)
+        check_md(c);
+    else
+        check_ed(c);
+}
+
+ResourceEstimate estimate_resources(const RunConfig& c) { return estimate_resources(c, true); }
+
+ResourceEstimate estimate_resources(const RunConfig& c, bool with_work) {
+    const Scenario& s = c.scenario;
+    const int D = s.dim;
+    const double N = static_cast<double>(s.particles.count);
+    const double d0 = s.particles.diameter, a = s.max_diameter();
+    const bool md = c.engine == EngineKind::md;
+    const bool spin = c.initial_file && c.initial_file->has_spin;
+    const double Dd = static_cast<double>(D);
+    const double cycles =
+        static_cast<double>(c.run.transient_cycles) + static_cast<double>(c.run.measure_cycles);
+    const double measure = static_cast<double>(c.run.measure_cycles);
+    const double S = static_cast<double>(c.run.samples_per_cycle);
+    const double T = c.period();
+    ResourceEstimate e;
+
+    // Memory. Per bead: the initial state and the final snapshot ((2D + 2) doubles each), a
+    // sample snapshot, the file's state, the validation's sort keys, and the engine (MD:
+    // six Gear arrays and five more of D doubles, five per-bead doubles, cell arrays; ED:
+    // the bead record, queue node, cell links).
+    const double state = (2.0 * Dd + 2.0) * 8.0;
+    double per_bead = 3.0 * state +
+                      (c.initial_file ? (2.0 * Dd + 1.0 + (spin ? 3.0 : 0.0)) * 8.0 : 0.0) +
+                      (3.0 * Dd * 8.0 + 16.0) + (md ? 72.0 * Dd + 200.0 : 48.0 * Dd + 200.0);
+    e.memory.push_back({"beads", N * per_bead, "particles.count"});
+    if (md) {
+        // Neighbour pairs: the beads within d_max + skin, at close packing, counted once; two
+        // lists live during a rebuild.
+        const double skin = c.md.skin > 0.0 ? c.md.skin : 0.5 * d0;
+        const double within =
+            std::min(std::max(0.0, N - 1.0),
+                     packing_number_density(D) * ball_volume(D) * std::pow((a + skin) / d0, Dd));
+        const double pairs = 0.5 * N * within;
+        e.memory.push_back({"neighbour pairs", pairs * (9.0 + 8.0 * Dd) * 2.0,
+                            c.md.skin > 0.0 ? "md.skin" : "particles.count"});
+        // Cell list: open axes are capped at max(1024, 8 N) cells; periodic axes have
+        // period/(d_max + skin) cells each.
+        double periodic_cells = 1.0;
+        for (int k = 0; k < D; ++k) {
+            const bool vertical = k == D - 1;
+            if (vertical ? s.box.periodic_vertical() : s.box.periodic_sides())
+                periodic_cells *=
+                    std::max(1.0, std::floor((vertical ? s.box.height : s.box.width) / (a + skin)));
+        }
+        const double cells = std::max(std::max(1024.0, 8.0 * N), periodic_cells);
+        e.memory.push_back(
+            {"cell list", cells * 16.0, s.box.periodic_sides() ? "box.width" : "box.height"});
+    } else {
+        // ED cell grid of cells of d_max: every row between walls or periods; an open top is
+        // capped at max(65536, 16 N) cells.
+        double horizontal = 1.0;
+        for (int k = 0; k < D - 1; ++k) horizontal *= std::max(1.0, std::floor(s.box.width / a));
+        double cells = 0.0;
+        if (s.box.open_top())
+            cells = std::max(2.0 * horizontal, std::max(65536.0, 16.0 * N));
+        else
+            cells = horizontal * std::max(1.0, std::floor((s.box.height + s.drive.amplitude) / a));
+        e.memory.push_back(
+            {"event-driven cell grid", cells * 8.0, s.box.open_top() ? "box.width" : "box.height"});
+        e.memory.push_back({"event queue", N * 64.0, "particles.count"});
+    }
+    if (s.particles.initial == InitialPlacement::random) {
+        // Random sequential addition: a grid of cells of d_max over the placement region.
+        double horizontal = 1.0;
+        for (int k = 0; k < D - 1; ++k) horizontal *= std::max(1.0, std::floor(s.box.width / a));
+        double height = s.box.height;
+        std::string key = "box.height";
+        if (s.box.open_top()) {
+            const double per_row =
+                std::max(1.0, 2.0 * horizontal - (s.box.periodic_sides() ? 0.0 : 1.0)) / 2.0;
+            const double rows = std::ceil(N / per_row);
+            height = s.particles.random_height_factor *
+                     (a + std::max(0.0, rows - 1.0) * std::sqrt(3.0) / 2.0 * a);
+            key = "particles.random_height_factor";
+        }
+        e.memory.push_back(
+            {"random placement grid", horizontal * std::max(1.0, height / a) * 24.0, key});
+    }
+    e.memory.push_back({"density profile",
+                        static_cast<double>(c.output.profile_bins) * (16.0 + 60.0),
+                        "output.profile_bins"});
+    e.memory.push_back({"time series",
+                        measure * (112.0 + (c.output.timeseries ? 2.0 * 130.0 : 0.0)),
+                        "run.measure_cycles"});
+    e.memory.push_back(
+        {"final state text", N * (2.0 * Dd + 1.0 + (spin ? 3.0 : 0.0)) * 25.0, "particles.count"});
+    e.memory_bytes = 32.0 * 1024 * 1024; // program, libraries, the scenario
+    for (const auto& p : e.memory) e.memory_bytes += p.amount;
+
+    // Work.
+    if (!with_work) {
+    } else if (md) {
+        const double dt = md_resolve_timestep(s, c.md, sample_interval(c));
+        const double steps_per_cycle = T / dt;
+        e.work_unit = "particle-steps";
+        const bool sample_bound = c.md.timestep <= 0.0 ? S >= T / (md_min_contact_time(s) / 50.0)
+                                                       : S >= T / c.md.timestep;
+        e.work_factors = {{"beads N", N, "particles.count"},
+                          {"cycles", cycles,
+                           c.run.transient_cycles > c.run.measure_cycles ? "run.transient_cycles"
+                                                                         : "run.measure_cycles"},
+                          {"steps per cycle", steps_per_cycle,
+                           sample_bound          ? "run.samples_per_cycle"
+                           : c.md.timestep > 0.0 ? "md.timestep"
+                                                 : "contact.contact_time"}};
+        e.work = N * cycles * steps_per_cycle;
+    } else {
+        // The stated estimate: a bead collides (or crosses a cell) about once per diameter
+        // travelled, at the larger of the plate speed A0 omega, the initial speed, the
+        // resting speed and sqrt(g d0): events per bead per cycle ~ 1 + 2 v T / d0 (the
+        // paper's Fig. 5 bed: 20 estimated, 16.5 measured), plus one bead update per sample.
+        const double g_ref = s.gravity > 0.0 ? s.gravity : s.drive.max_acceleration();
+        const double v_rest =
+            c.ed.resting_speed > 0.0
+                ? c.ed.resting_speed
+                : std::max(0.5 * g_ref * s.contact.contact_time, 1e-5 * std::sqrt(g_ref * a));
+        const std::vector<Candidate> speeds = {
+            {"drive.amplitude", s.drive.max_speed(), 0.0},
+            {"particles.initial_speed", initial_speed_scale(c), 0.0},
+            {"ed.resting_speed", v_rest, 0.0},
+            {"gravity.g", std::sqrt(s.gravity * d0), 0.0}};
+        const Candidate* fastest = &speeds.front();
+        for (const auto& v : speeds)
+            if (v.value > fastest->value) fastest = &v;
+        const double per_cycle = 1.0 + 2.0 * fastest->value * T / d0;
+        e.work_unit = "events";
+        e.work_factors = {{"beads N", N, "particles.count"},
+                          {"cycles", cycles,
+                           c.run.transient_cycles > c.run.measure_cycles ? "run.transient_cycles"
+                                                                         : "run.measure_cycles"},
+                          {"events per bead per cycle", per_cycle + S,
+                           S > per_cycle ? "run.samples_per_cycle"
+                           : fastest->key == "drive.amplitude" && !(s.drive.frequency > 0.0)
+                               ? "run.cycle_period"
+                               : fastest->key}};
+        e.work = N * (cycles * per_cycle + measure * S);
+    }
+
+    // Output of `vibrobed run`.
+    const double frames =
+        c.output.snapshot_interval > 0
+            ? std::floor(measure / static_cast<double>(c.output.snapshot_interval)) + 1.0
+            : 0.0;
+    e.output_bytes = 64.0 * 1024 + static_cast<double>(c.output.profile_bins) * 60.0 +
+                     (c.output.timeseries ? measure * 130.0 : 0.0) +
+                     N * (2.0 * Dd + 1.0 + (spin ? 3.0 : 0.0)) * 25.0 +
+                     frames * (N * 120.0 + 4096.0);
+    return e;
+}
+
+void check_memory(const ResourceEstimate& e, const ResourceLimits& l) {
+    if (l.force) return;
+    if (l.memory_bytes && !(e.memory_bytes <= *l.memory_bytes)) {
+        const EstimatePart* big = &e.memory.front();
+        std::string parts;
+        auto sorted = e.memory;
+        std::sort(sorted.begin(), sorted.end(),
+                  [](const auto& x, const auto& y) { return x.amount > y.amount; });
+        for (std::size_t k = 0; k < std::min<std::size_t>(3, sorted.size()); ++k)
+            parts += fmt::format("{}{} {}", k ? ", " : "", sorted[k].what, bytes(sorted[k].amount));
+        for (const auto& p : e.memory)
+            if (p.amount > big->amount) big = &p;
+        throw InputError(big->key, big->key,
+                         fmt::format("the run needs about {} of memory ({}), more than the {} {}; "
+                                     "give --force to run anyway",
+                                     bytes(e.memory_bytes), parts, bytes(*l.memory_bytes),
+                                     l.memory_source));
+    }
+}
+
+void check_resources(const ResourceEstimate& e, const ResourceLimits& l) {
+    if (l.force) return;
+    check_memory(e, l);
+    if (e.work_unit.empty()) return;
+    const double bound = e.work_unit == "events" ? l.ed_events : l.md_particle_steps;
+    if (!(e.work <= bound)) {
+        // Name the factor farthest beyond an ordinary run (10^4 beads, 10^4 cycles, 10^5
+        // steps or 10^3 events per cycle).
+        const double typical[] = {1e4, 1e4, e.work_unit == "events" ? 1e3 : 1e5};
+        std::size_t worst = 0;
+        std::string parts;
+        for (std::size_t k = 0; k < e.work_factors.size(); ++k) {
+            const auto& f = e.work_factors[k];
+            if (f.amount / typical[k] > e.work_factors[worst].amount / typical[worst]) worst = k;
+            parts += fmt::format("{}{} {:.3g} ({})", k ? " x " : "", f.what, f.amount, f.key);
+        }
+        throw InputError(e.work_factors[worst].key, e.work_factors[worst].key,
+                         fmt::format("the run would take about {:.3g} {} = {}, more than the "
+                                     "bound of {:.0e} (docs/reliability.md); give --force to run "
+                                     "anyway",
+                                     e.work, e.work_unit, parts, bound));
+    }
+}
+
+template <int Dim> ParticleState<Dim> initial_state(const RunConfig& c) {
+    ParticleState<Dim> st;
+    if (c.scenario.particles.initial == InitialPlacement::file) {
+        if (!c.initial_file)
+            throw InputError("particles.initial", "\"" + c.scenario.particles.initial_file + "\"",
+                             "the state file was not read (parse the scenario with "
+                             "parse_scenario or load_scenario_file)");
+        st = state_of<Dim>(*c.initial_file);
+        complete_initial_state(c.scenario, st);
+    } else if constexpr (Dim == 1) {
+        throw InputError("dimension", "1", "no 1D packing builder yet: give a state CSV");
+    } else {
+        st = build_initial_state<Dim>(c.scenario);
+    }
+    return st;
+}
+
+template <int Dim> void validate_initial_state(const RunConfig& c, const ParticleState<Dim>& st) {
+    const bool md = c.engine == EngineKind::md;
+    const auto& p = c.scenario.particles;
+    const bool file = p.initial == InitialPlacement::file;
+    const StateCheck check{.overlap_tolerance = md ? md_overlap_tolerance : ed_overlap_tolerance,
+                           .key = "particles.initial",
+                           .value = file ? "\"" + p.initial_file + "\""
+                                         : std::string(p.initial == InitialPlacement::lattice
+                                                           ? "\"lattice\""
+                                                           : "\"random\""),
+                           .engine = std::string(md ? "MD" : "ED"),
+                           .from_file = file};
+    validate_initial_state<Dim>(c.scenario, st, check);
+}
+
+PreflightReport preflight(const RunConfig& c) { return preflight(c, default_limits()); }
+
+PreflightReport preflight(const RunConfig& c, const ResourceLimits& limits) {
+    c.scenario.validate();
+    if (c.scenario.dim != 2)
+        throw InputError("dimension", number_text(c.scenario.dim), "only 2 is available");
+    PreflightReport rep;
+    // Memory first (a bead count of 10^9 is refused before anything else is computed from
+    // it), then the engine's parameters, then the work, which needs the time step.
+    auto with_value = [&](const auto& check) {
+        try {
+            check();
+        } catch (const InputError& e) {
+            // The estimate names the key; the value is the configuration's.
+            throw InputError(*e.key(), value_of(c, *e.key()), e.rule());
+        }
+    };
+    with_value([&] { check_memory(estimate_resources(c, false), limits); });
+    check_engine_parameters(c);
+    rep.estimate = estimate_resources(c);
+    with_value([&] { check_resources(rep.estimate, limits); });
+    with_dimension(c.scenario.dim, [&](auto d) {
+        constexpr int D = decltype(d)::value;
+        const auto st = initial_state<D>(c);
+        validate_initial_state<D>(c, st);
+        rep.beads = st.size();
+    });
+    return rep;
+}
+
+template ParticleState<1> initial_state<1>(const RunConfig&);
+template ParticleState<2> initial_state<2>(const RunConfig&);
+template ParticleState<3> initial_state<3>(const RunConfig&);
+template void validate_initial_state<1>(const RunConfig&, const ParticleState<1>&);
+template void validate_initial_state<2>(const RunConfig&, const ParticleState<2>&);
+template void validate_initial_state<3>(const RunConfig&, const ParticleState<3>&);
+
+} // namespace vibrobed
