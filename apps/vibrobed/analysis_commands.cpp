@@ -17,6 +17,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <unistd.h>
 
 namespace vibrobed {
@@ -32,6 +33,7 @@ struct SweepArgs {
     std::string store;
     bool quiet = false;
     bool dry_run = false;
+    bool force = false;
 };
 
 struct SlurmArgs {
@@ -41,6 +43,7 @@ struct SlurmArgs {
     std::size_t runs_per_task = 1;
     std::size_t cpus_per_task = 1;
     std::vector<std::string> sbatch_options;
+    bool force = false;
 };
 
 struct CollectArgs {
@@ -72,7 +75,8 @@ std::string default_sweep_dir(const std::string& sweep_file) {
 
 int cmd_sweep(const SweepArgs& a) {
     const SweepSpec spec = load_sweep_file(a.sweep_file);
-    std::vector<PlannedRun> plan = plan_sweep(spec);
+    const ResourceLimits limits = default_limits(a.force);
+    std::vector<PlannedRun> plan = plan_sweep(spec, limits);
     const std::size_t total = plan.size();
     std::string shard_note;
     if (!a.shard.empty()) {
@@ -92,6 +96,7 @@ int cmd_sweep(const SweepArgs& a) {
     o.jobs = a.jobs;
     o.use_store = !a.no_store;
     o.store_path = a.store;
+    o.limits = limits;
     const bool tty = !a.quiet && isatty(STDERR_FILENO);
     bool shown = false;
     auto progress = [&](const SweepProgress& p) {
@@ -109,9 +114,14 @@ int cmd_sweep(const SweepArgs& a) {
     };
     const SweepReport r = run_sweep(plan, o, progress);
     if (shown) std::fprintf(stderr, "\n");
+    if (!r.jobs_note.empty()) std::cerr << "note: " << r.jobs_note << '\n';
     std::cout << fmt::format("{} runs{}: {} already done, {} recovered from run directories, "
-                             "{} ran, {} failed\n",
-                             r.planned, shard_note, r.already_done, r.recovered, r.ran, r.failed);
+                             "{} ran, {} failed{}\n",
+                             r.planned, shard_note, r.already_done, r.recovered, r.ran, r.failed,
+                             r.elsewhere ? fmt::format(", {} run by another process (rerun to pick "
+                                                       "up any it did not finish)",
+                                                       r.elsewhere)
+                                         : std::string());
     std::cout << "results in " << o.out_dir
               << (o.use_store ? " (store " + store_path_for(o.out_dir, o.store_path) + ")" : "")
               << '\n';
@@ -129,9 +139,48 @@ std::string self_executable() {
     return ec ? std::string("vibrobed") : p.string();
 }
 
+/// The memory of one array task [bytes] from the sbatch options: --mem=SIZE, or
+/// --mem-per-cpu=SIZE times the CPUs per task (SIZE in MB, or with a K, M, G or T suffix);
+/// nullopt if not given (or --mem=0, "all of the node").
+std::optional<double> slurm_task_memory(const SlurmArgs& a) {
+    for (const auto& opt : a.sbatch_options) {
+        for (const std::string flag : {"--mem=", "--mem-per-cpu="}) {
+            if (opt.rfind(flag, 0) != 0) continue;
+            const std::string v = opt.substr(flag.size());
+            std::size_t used = 0;
+            double x = 0.0;
+            try {
+                x = std::stod(v, &used);
+            } catch (const std::exception&) {
+                throw InputError(fmt::format("--sbatch-option {}: not a memory size", opt));
+            }
+            const std::string unit = v.substr(used);
+            const double scale = unit.empty() || unit == "M" || unit == "m" ? 1024.0 * 1024
+                                 : unit == "K" || unit == "k"               ? 1024.0
+                                 : unit == "G" || unit == "g"               ? 1024.0 * 1024 * 1024
+                                 : unit == "T" || unit == "t" ? 1024.0 * 1024 * 1024 * 1024
+                                                              : -1.0;
+            if (scale < 0.0 || !(x >= 0.0))
+                throw InputError(
+                    fmt::format("--sbatch-option {}: not a memory size (SIZE[K|M|G|T])", opt));
+            if (x == 0.0) return std::nullopt;
+            return x * scale * (flag == "--mem=" ? 1.0 : static_cast<double>(a.cpus_per_task));
+        }
+    }
+    return std::nullopt;
+}
+
 int cmd_slurm(const SlurmArgs& a) {
     const SweepSpec spec = load_sweep_file(a.sweep_file);
-    const std::size_t runs = plan_sweep(spec).size();
+    // Each run must fit the memory of the array task it runs in; without --mem the nodes'
+    // memory is unknown here and only the work is checked.
+    ResourceLimits limits = default_limits(a.force);
+    limits.memory_bytes = slurm_task_memory(a);
+    limits.memory_source = "of an array task (--sbatch-option --mem)";
+    const std::size_t runs = plan_sweep(spec, limits).size();
+    if (!limits.memory_bytes && !a.force)
+        std::cout << "note: memory not checked: the compute nodes' memory is unknown here (give "
+                     "--sbatch-option=--mem=SIZE to check every run against it)\n";
     SlurmOptions o;
     o.executable = self_executable();
     o.sweep_file = fs::absolute(a.sweep_file).lexically_normal().string();
@@ -296,6 +345,8 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action) {
         ->check(non_empty());
     sweep->add_flag("--quiet", sweep_args->quiet, "no progress line");
     sweep->add_flag("--dry-run", sweep_args->dry_run, "validate and list the runs, run nothing");
+    sweep->add_flag("--force", sweep_args->force,
+                    "run although a run's estimated memory or work exceeds its limit");
 
     auto* slurm = sweep->add_subcommand("slurm", "write DIR/sweep.sbatch, a Slurm job array of shards");
     slurm->add_option("sweep_file", slurm_args->sweep_file, "sweep file (TOML)")
@@ -314,6 +365,7 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action) {
         ->excludes(tasks);
     slurm->add_option("--cpus-per-task", slurm_args->cpus_per_task, "worker threads per task")
         ->check(positive_count());
+    slurm->add_flag("--force", slurm_args->force, "do not check the runs' memory and work");
     slurm->add_option("--sbatch-option", slurm_args->sbatch_options,
                       "extra #SBATCH line, e.g. --sbatch-option=--time=02:00:00");
 

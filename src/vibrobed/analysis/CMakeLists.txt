@@ -5,7 +5,7 @@ find_package(GSL REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(vibrobed_analysis STATIC
-  run_id.cpp sweep_spec.cpp run_directory.cpp results_store.cpp sweep_runner.cpp
+  run_id.cpp run_claim.cpp sweep_spec.cpp run_directory.cpp results_store.cpp sweep_runner.cpp
   slurm_script.cpp fit.cpp)
 target_link_libraries(vibrobed_analysis
   PUBLIC vibrobed_runner nlohmann_json::nlohmann_json

@@ -57,7 +57,8 @@ void write_run_directory(const std::string& out_dir, const RunRecord& r) {
     write_file_atomic((dir / "profile.csv").string(), r.profile_csv);
     if (!r.timeseries_csv.empty())
         write_file_atomic((dir / "timeseries.csv").string(), r.timeseries_csv);
-    const nlohmann::json sp = {{"engine", r.engine}, {"scenario", r.scenario}, {"version", r.version}};
+    nlohmann::json sp = {{"engine", r.engine}, {"scenario", r.scenario}, {"version", r.version}};
+    if (!r.inputs.empty()) sp["inputs"] = r.inputs; // only with input files: ids stay stable
     write_file_atomic((dir / "signac_statepoint.json").string(), sp.dump() + "\n");
     const nlohmann::json doc = {{"run_id", r.run_id},           {"params", r.params},
                                 {"point_index", r.point_index}, {"started_at", r.started_at},
@@ -80,6 +81,7 @@ std::optional<RunRecord> read_run_directory(const std::string& run_dir) {
         r.engine = sp.at("engine").get<std::string>();
         r.version = sp.at("version").get<std::string>();
         r.scenario = sp.at("scenario");
+        r.inputs = sp.value("inputs", nlohmann::json::object());
         r.run_id = doc.at("run_id").get<std::string>();
         r.params = doc.at("params");
         r.point_index = doc.at("point_index").get<std::int64_t>();
@@ -90,7 +92,7 @@ std::optional<RunRecord> read_run_directory(const std::string& run_dir) {
     }
     r.profile_csv = *profile;
     r.timeseries_csv = slurp(dir / "timeseries.csv").value_or("");
-    const std::string expect = make_run_id(r.scenario, r.engine, r.version);
+    const std::string expect = make_run_id(r.scenario, r.engine, r.version, r.inputs);
     if (r.run_id != expect || dir.filename().string() != expect)
         throw InputError(fmt::format("{}: run_id = \"{}\" but its statepoint hashes to \"{}\"",
                                      run_dir, r.run_id, expect));

@@ -1,6 +1,7 @@
 #pragma once
 // Run directories DIR/runs/<run_id>/: summary.json, profile.csv, timeseries.csv,
-// signac_statepoint.json ({"engine", "scenario", "version"}: the run's parameters) and
+// signac_statepoint.json ({"engine", "scenario", "version"}, and "inputs" with the digests of
+// the files the run read, if any: the run's parameters) and
 // signac_job_document.json (run id, sweep parameters, times). summary.json is written last,
 // each file atomically, so a directory with summary.json is complete.
 #include "vibrobed/analysis/run_record.hpp"

@@ -5,19 +5,25 @@
 namespace vibrobed {
 
 std::string run_id_text(const nlohmann::json& resolved_scenario, std::string_view engine,
-                        std::string_view version) {
+                        std::string_view version, const nlohmann::json& inputs) {
     // nlohmann::json objects are std::map-ordered, so dump() is canonical.
     std::string text = resolved_scenario.dump();
     text += '\n';
     text += engine;
     text += '\n';
     text += version;
+    // Without input files the text (and so every id) is what it was before inputs
+    // entered the id.
+    if (inputs.is_object() && !inputs.empty()) {
+        text += "\ninputs ";
+        text += inputs.dump();
+    }
     return text;
 }
 
 std::string make_run_id(const nlohmann::json& resolved_scenario, std::string_view engine,
-                        std::string_view version) {
-    return fmt::format("{:016x}", fnv1a64(run_id_text(resolved_scenario, engine, version)));
+                        std::string_view version, const nlohmann::json& inputs) {
+    return fmt::format("{:016x}", fnv1a64(run_id_text(resolved_scenario, engine, version, inputs)));
 }
 
 } // namespace vibrobed

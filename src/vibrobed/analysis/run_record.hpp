@@ -8,7 +8,7 @@
 namespace vibrobed {
 
 struct RunRecord {
-    /// make_run_id(scenario, engine, version): 16 hex digits.
+    /// make_run_id(scenario, engine, version, inputs): 16 hex digits.
     std::string run_id;
     /// "md" or "ed".
     std::string engine;
@@ -16,6 +16,8 @@ struct RunRecord {
     std::string version;
     /// The resolved scenario (resolved_json).
     nlohmann::json scenario;
+    /// Digests of the input files the run read (input_digests; {} without any).
+    nlohmann::json inputs = nlohmann::json::object();
     /// The varied parameters of the sweep point: {"drive.acceleration": 2.0, ...}.
     nlohmann::json params = nlohmann::json::object();
     /// Position of the point in its sweep's expansion (informational).

@@ -1,8 +1,11 @@
 #include "vibrobed/analysis/sweep_runner.hpp"
 
+#include "vibrobed/analysis/run_claim.hpp"
 #include "vibrobed/analysis/run_directory.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
+#include "vibrobed/io/output_check.hpp"
+#include "vibrobed/io/text_file.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/runner/run.hpp"
 
@@ -49,6 +52,7 @@ RunRecord execute(const PlannedRun& p) {
     r.engine = engine_name(p.config.engine);
     r.version = version;
     r.scenario = p.scenario;
+    r.inputs = p.inputs;
     r.params = p.point.params;
     r.point_index = static_cast<std::int64_t>(p.point.index);
     r.started_at = utc_now_iso8601();
@@ -127,6 +131,26 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
 
     std::size_t jobs = o.jobs ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
     jobs = std::min(jobs, std::max<std::size_t>(1, todo.size()));
+    // Space for what the runs write (run directories, and the store holds it again) and
+    // memory for jobs runs at once: fewer workers if the largest runs would not fit.
+    double output = 0.0, largest = 0.0;
+    for (const auto* p : todo) {
+        output += (o.use_store ? 2.0 : 1.0) * p->estimate.output_bytes;
+        largest = std::max(largest, p->estimate.memory_bytes);
+    }
+    if (!todo.empty()) check_output_directory(o.out_dir, output, "--out");
+    if (!o.limits.force && o.limits.memory_bytes && largest > 0.0) {
+        const auto fit =
+            static_cast<std::size_t>(std::max(1.0, std::floor(*o.limits.memory_bytes / largest)));
+        if (fit < jobs) {
+            rep.jobs_note = fmt::format("{} workers instead of {}: the largest run needs about {} "
+                                        "of the {} {}",
+                                        fit, jobs, byte_text(largest),
+                                        byte_text(*o.limits.memory_bytes), o.limits.memory_source);
+            jobs = fit;
+        }
+    }
+    rep.jobs = jobs;
     std::atomic<std::size_t> next{0};
     std::mutex mutex; // guards store, rep and progress
     SweepProgress prog;
@@ -148,6 +172,25 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             const PlannedRun& p = *todo[k];
             std::string kind, message;
             try {
+                // Claim the run; another process (a second sweep on this directory, another
+                // shard) may hold it, or may have finished it since the plan was made.
+                const RunClaim claim(o.out_dir, p.run_id);
+                bool elsewhere = !claim.claimed();
+                if (!elsewhere) {
+                    const std::lock_guard lock(mutex);
+                    if (store && store->contains(p.run_id))
+                        elsewhere = true;
+                    else if (auto rec = finished_directory(o.out_dir, p.run_id)) {
+                        if (store) store->insert(*rec, "resume");
+                        elsewhere = true;
+                    }
+                }
+                if (elsewhere) {
+                    const std::lock_guard lock(mutex);
+                    ++rep.elsewhere;
+                    finish(true);
+                    continue;
+                }
                 RunRecord r = execute(p);
                 write_run_directory(o.out_dir, r);
                 const std::lock_guard lock(mutex);

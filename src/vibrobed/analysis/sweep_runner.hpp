@@ -5,6 +5,7 @@
 // are skipped, so rerunning a sweep resumes it.
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
+#include "vibrobed/runner/preflight.hpp"
 
 #include <cstddef>
 #include <functional>
@@ -22,6 +23,10 @@ struct SweepOptions {
     bool use_store = true;
     /// The store file; empty = DIR/sweep.sqlite.
     std::string store_path;
+    /// Memory cap: fewer workers run at once if jobs runs would not fit (each run's
+    /// estimate is in its PlannedRun); force lifts it. The directory is checked for the
+    /// space the runs will write (twice their output: run directories and store).
+    ResourceLimits limits = default_limits();
 };
 
 /// Counts for the progress display, after every finished or failed run.
@@ -44,6 +49,12 @@ struct SweepReport {
     std::size_t recovered = 0;
     std::size_t ran = 0;
     std::size_t failed = 0;
+    /// Runs another process held a claim on (it runs them) or finished meanwhile: left to
+    /// it (rerun the sweep to pick up any it did not finish).
+    std::size_t elsewhere = 0;
+    /// Workers used, and why fewer than asked if so ("" otherwise).
+    std::size_t jobs = 0;
+    std::string jobs_note;
     /// "run_id: message" of each failed run.
     std::vector<std::string> failures;
 };
@@ -57,7 +68,9 @@ void prepare_sweep_directory(const std::string& out_dir);
 
 /// Runs every run of plan not yet done. progress is called (serialised) after each run.
 /// A run that throws (SimulationError, InputError) is recorded as failed (failures table,
-/// DIR/runs/<id>/error.txt) and the others continue.
+/// DIR/runs/<id>/error.txt) and the others continue. Each run is claimed (RunClaim) before
+/// it starts, so concurrent sweeps on one directory share the runs. Throws InputError
+/// before running anything if DIR is not writable or too full.
 SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& options,
                       const std::function<void(const SweepProgress&)>& progress = {});
 

@@ -118,6 +118,9 @@ std::vector<ParameterValue> range_values(const Context& ctx, const toml::table& 
     if (c->get() < 1)
         ctx.fail(line_of(*cn), fmt::format("{}: count = {}: must be >= 1 (an empty range)", what,
                                            c->get()));
+    if (c->get() > static_cast<std::int64_t>(max_range_count))
+        ctx.fail(line_of(*cn), fmt::format("{}: count = {}: at most {} values per range", what,
+                                           c->get(), max_range_count));
     const auto count = static_cast<std::size_t>(c->get());
     std::vector<ParameterValue> out;
     std::set<std::int64_t> seen;
@@ -348,7 +351,36 @@ std::vector<SweepPoint> expand_sweep(const SweepSpec& spec, EngineKind base_engi
     return points;
 }
 
+double sweep_point_count(const SweepSpec& spec) {
+    double combos = 1.0;
+    if (spec.zip && !spec.vary.empty())
+        combos = static_cast<double>(spec.vary.front().values.size());
+    else
+        for (const auto& a : spec.vary) combos *= static_cast<double>(a.values.size());
+    return static_cast<double>(std::max<std::size_t>(1, spec.engines.size())) * combos;
+}
+
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
+    return plan_sweep(spec, default_limits());
+}
+
+std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& limits) {
+    // The size of the plan, before it is expanded: a product of long axes must not fill the
+    // memory.
+    const double points = sweep_point_count(spec);
+    if (!limits.force && limits.memory_bytes &&
+        points * planned_point_bytes > *limits.memory_bytes) {
+        std::string axes;
+        for (const auto& a : spec.vary)
+            axes += fmt::format("{}[vary] {} ({} values, line {})", axes.empty() ? "" : " x ",
+                                a.key, a.values.size(), a.line);
+        throw InputError(fmt::format("{}: {:.3g} points ({}{}) need about {} of memory to plan, "
+                                     "more than the {} {}; split the sweep, or give --force",
+                                     spec.path, points, axes,
+                                     spec.engines.size() > 1 ? " x engines" : "",
+                                     byte_text(points * planned_point_bytes),
+                                     byte_text(*limits.memory_bytes), limits.memory_source));
+    }
     // Which sweep-file line a scenario error belongs to: its message starts with the key.
     std::map<std::string, std::pair<std::string, std::size_t>> lines;
     for (const auto& s : spec.set) lines[s.key] = {"set", s.line};
@@ -386,12 +418,13 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
         PlannedRun r;
         try {
             r.config = load_scenario_file(spec.base, p.overrides);
-            preflight(r.config);
+            r.estimate = preflight(r.config, limits).estimate;
         } catch (const InputError& e) {
             throw attribute(e, fmt::format("point {} ({})", p.index, describe_point(p)));
         }
         r.scenario = resolved_json(r.config);
-        r.run_id = make_run_id(r.scenario, engine_name(p.engine), version);
+        r.inputs = input_digests(r.config);
+        r.run_id = make_run_id(r.scenario, engine_name(p.engine), version, r.inputs);
         r.point = std::move(p);
         if (ids.insert(r.run_id).second) plan.push_back(std::move(r));
     }

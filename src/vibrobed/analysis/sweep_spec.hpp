@@ -3,6 +3,7 @@
 // (lists, linear and log-spaced ranges) combined as a product or zipped, times a list of
 // engines. Parsing, expansion into points and validation of every point before any run.
 #include "vibrobed/io/run_config.hpp"
+#include "vibrobed/runner/preflight.hpp"
 
 #include <cstddef>
 #include <nlohmann/json.hpp>
@@ -64,9 +65,17 @@ struct PlannedRun {
     RunConfig config;
     /// resolved_json(config).
     nlohmann::json scenario;
-    /// make_run_id(scenario, engine, version).
+    /// input_digests(config).
+    nlohmann::json inputs = nlohmann::json::object();
+    /// make_run_id(scenario, engine, version, inputs).
     std::string run_id;
+    /// What the run needs (preflight).
+    ResourceEstimate estimate;
 };
+
+/// The most values one range may give (count), so that a mistyped count is refused before
+/// the values are made.
+inline constexpr std::size_t max_range_count = 1'000'000;
 
 /// Parses sweep text. path is used in messages and to resolve the base scenario. Throws
 /// InputError naming the line and key (unknown top-level key, empty list or range,
@@ -79,9 +88,19 @@ SweepSpec load_sweep_file(const std::string& path);
 /// Every point of the sweep (engines x combined axes). engines empty uses base_engine.
 std::vector<SweepPoint> expand_sweep(const SweepSpec& spec, EngineKind base_engine);
 
-/// Expands the sweep and validates every point (load_scenario_file + preflight) before
-/// anything runs; points with the same run id are kept once (the first). Throws InputError
-/// naming the sweep-file line of the offending key, or the point's parameters.
+/// Number of points expand_sweep would give (engines x combined axes), without expanding;
+/// a double, as a product of long axes can exceed any integer.
+double sweep_point_count(const SweepSpec& spec);
+
+/// Memory one planned point takes [bytes] (its configuration, resolved scenario and
+/// overrides), for the check of the plan's size.
+inline constexpr double planned_point_bytes = 16.0 * 1024;
+
+/// Expands the sweep and validates every point (load_scenario_file + preflight with
+/// limits) before anything runs; points with the same run id are kept once (the first).
+/// The number of points is checked against the memory cap before the expansion. Throws
+/// InputError naming the sweep-file line of the offending key, or the point's parameters.
+std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& limits);
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec);
 
 /// Parses "i/n" (0 <= i < n) for --shard; throws InputError.

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -148,6 +150,30 @@ void require_positive(const std::string& key, double v, const char* unit) {
         throw InputError(key, number_text(v), fmt::format("must be finite and > 0 [{}]", unit));
 }
 
+/// The state CSV at path, read once while any configuration holds it: the points of a
+/// sweep share one copy (keyed by path, dimension, size and modification time, so an
+/// edited file is read again).
+std::shared_ptr<const StateFile> shared_state_file(const std::string& path, int dim) {
+    namespace fs = std::filesystem;
+    static std::mutex mutex;
+    static std::map<std::string, std::weak_ptr<const StateFile>> cache;
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    const auto mtime = ec ? fs::file_time_type{} : fs::last_write_time(path, ec);
+    const std::string key =
+        fmt::format("{}\n{}\n{}\n{}", path, dim, ec ? 0 : size, mtime.time_since_epoch().count());
+    if (!ec) {
+        const std::lock_guard lock(mutex);
+        if (auto hit = cache[key].lock()) return hit;
+    }
+    auto file = std::make_shared<const StateFile>(read_state_csv(path, dim, "particles.initial"));
+    if (!ec) {
+        const std::lock_guard lock(mutex);
+        cache[key] = file;
+    }
+    return file;
+}
+
 } // namespace
 
 RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
@@ -208,8 +234,7 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
             throw InputError::missing("particles.count", "required (number of beads N)");
         if (p.initial == InitialPlacement::file) {
             // N comes from the file; a count, if given, must agree with it.
-            c.initial_file = std::make_shared<const StateFile>(
-                read_state_csv(p.initial_file, s.dim, "particles.initial"));
+            c.initial_file = shared_state_file(p.initial_file, s.dim);
             if (r.has("count") && p.count != c.initial_file->beads)
                 throw InputError("particles.count", number_text(p.count),
                                  fmt::format("the file particles.initial = \"{}\" holds {} beads "
@@ -488,6 +513,12 @@ RunConfig load_scenario_file(const std::string& path, const std::vector<std::str
     const std::string text = read_text_file(path, "scenario file");
     const auto dir = std::filesystem::path(path).parent_path();
     return parse_scenario(text, dir.empty() ? "." : dir.string(), overrides);
+}
+
+nlohmann::json input_digests(const RunConfig& c) {
+    nlohmann::json j = nlohmann::json::object();
+    if (c.initial_file) j["particles.initial"] = "fnv1a64:" + c.initial_file->digest;
+    return j;
 }
 
 nlohmann::json resolved_json(const RunConfig& c) {

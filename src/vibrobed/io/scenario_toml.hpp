@@ -21,6 +21,11 @@ RunConfig parse_scenario(std::string_view toml_text, const std::string& base_dir
 RunConfig load_scenario_file(const std::string& path,
                              const std::vector<std::string>& overrides = {});
 
+/// The digests of every file the run reads besides the scenario, by the key naming it:
+/// {"particles.initial": "fnv1a64:<16 hex digits>"} for a state CSV, {} otherwise. Part of
+/// run ids (analysis/run_id.hpp) and of summary.json.
+nlohmann::json input_digests(const RunConfig& config);
+
 /// The configuration with every default filled in, as JSON (the "scenario" object of
 /// summary.json); parse_scenario of its TOML rendering gives the same RunConfig, except
 /// that box.height is written as 0 with an open top (unused; kept so that run ids stay

@@ -198,6 +198,7 @@ nlohmann::json summary_json(const RunConfig& c, const RunResult& r) {
     j["engine"] = engine_name(c.engine);
     j["version"] = version;
     j["scenario"] = resolved_json(c);
+    if (const auto inputs = input_digests(c); !inputs.empty()) j["inputs"] = inputs;
     j["derived"] = r.derived;
     nlohmann::json diag = nlohmann::json::object();
     for (const auto& [k, v] : r.stats.extra) diag[k] = v;
