@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace vibrobed {
@@ -38,48 +39,72 @@ template <int Dim> class CellList {
         if (n < 2) return;
         const double dmax = *std::max_element(diameter.begin(), diameter.end());
         const double reach = dmax + skin;
-        // Extent and cell count per axis.
+        // Extent and cell count per axis. Counts are computed in double and capped before
+        // any conversion, and the bounding box ignores non-finite coordinates, so enormous
+        // or non-finite positions (a diverging state) give a valid grid, never an index
+        // outside it.
+        const std::size_t cap = std::max<std::size_t>(1024, 8 * n);
+        const double dcap = static_cast<double>(cap);
         std::array<double, Dim> lo{}, size{};
         std::array<long, Dim> nc{};
         std::size_t ncell = 1;
         for (int k = 0; k < Dim; ++k) {
             if (dom.periodic[k]) {
                 lo[k] = 0.0;
-                nc[k] = std::max<long>(1, static_cast<long>(dom.period[k] / reach));
+                const double want = std::floor(dom.period[k] / reach);
+                nc[k] = want >= 1.0 ? static_cast<long>(std::min(want, dcap)) : 1;
                 size[k] = dom.period[k] / static_cast<double>(nc[k]);
             } else {
-                double mn = r[0][k], mx = r[0][k];
-                for (const auto& p : r) {
-                    mn = std::min(mn, p[k]);
-                    mx = std::max(mx, p[k]);
-                }
+                double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+                for (const auto& p : r)
+                    if (std::isfinite(p[k])) {
+                        mn = std::min(mn, p[k]);
+                        mx = std::max(mx, p[k]);
+                    }
+                if (!(mn <= mx)) mn = mx = 0.0;
                 lo[k] = mn;
-                nc[k] = std::max<long>(1, static_cast<long>((mx - mn) / reach) + 1);
-                size[k] = reach;
+                const double want = std::floor((mx - mn) / reach) + 1.0;
+                nc[k] = want >= 1.0 ? static_cast<long>(std::min(want, dcap)) : 1;
+                // Cells cover [mn, mx] even when their count was capped.
+                size[k] = std::max(reach, (mx - mn) / static_cast<double>(nc[k]));
+                if (!std::isfinite(size[k])) size[k] = std::numeric_limits<double>::max();
             }
-            ncell *= static_cast<std::size_t>(nc[k]);
         }
-        // Cap the cell count (a few beads far from the rest): coarsen the largest open axis.
-        const std::size_t cap = std::max<std::size_t>(1024, 8 * n);
-        while (ncell > cap) {
+        // Cap the cell count (a few beads far from the rest): coarsen the largest open axis,
+        // or, when every open axis is one cell, the largest periodic one (a huge periodic
+        // box with few beads). The count is tracked in double, so it cannot overflow.
+        auto cells = [&] {
+            double c = 1.0;
+            for (int k = 0; k < Dim; ++k) c *= static_cast<double>(nc[k]);
+            return c;
+        };
+        while (cells() > dcap) {
             int kk = -1;
             for (int k = 0; k < Dim; ++k)
-                if (!dom.periodic[k] && (kk < 0 || nc[k] > nc[kk])) kk = k;
-            if (kk < 0 || nc[kk] == 1) break;
-            ncell /= static_cast<std::size_t>(nc[kk]);
+                if (!dom.periodic[k] && nc[k] > 1 && (kk < 0 || nc[k] > nc[kk])) kk = k;
+            if (kk < 0)
+                for (int k = 0; k < Dim; ++k)
+                    if (nc[k] > 1 && (kk < 0 || nc[k] > nc[kk])) kk = k;
+            if (kk < 0) break;
             nc[kk] = (nc[kk] + 1) / 2;
-            size[kk] *= 2.0;
-            ncell *= static_cast<std::size_t>(nc[kk]);
+            size[kk] =
+                dom.periodic[kk] ? dom.period[kk] / static_cast<double>(nc[kk]) : 2.0 * size[kk];
         }
+        for (int k = 0; k < Dim; ++k) ncell *= static_cast<std::size_t>(nc[k]);
         // Counting sort of particles into cells.
         cell_of_.resize(n);
         head_.assign(ncell + 1, 0);
         for (std::size_t i = 0; i < n; ++i) {
             std::size_t f = 0;
             for (int k = Dim - 1; k >= 0; --k) {
-                long c = static_cast<long>(std::floor((r[i][k] - lo[k]) / size[k]));
-                if (dom.periodic[k]) c = ((c % nc[k]) + nc[k]) % nc[k];
-                else c = std::clamp<long>(c, 0, nc[k] - 1);
+                // Clamped in double (NaN to cell 0) before the conversion to an integer.
+                double q = std::floor((r[i][k] - lo[k]) / size[k]);
+                const double top = static_cast<double>(nc[k] - 1);
+                if (dom.periodic[k] && std::isfinite(q))
+                    q -= static_cast<double>(nc[k]) * std::floor(q / static_cast<double>(nc[k]));
+                if (!(q >= 0.0)) q = 0.0;
+                if (!(q <= top)) q = top;
+                const long c = static_cast<long>(q);
                 f = f * static_cast<std::size_t>(nc[k]) + static_cast<std::size_t>(c);
             }
             cell_of_[i] = static_cast<std::uint32_t>(f);

@@ -110,6 +110,8 @@ template <int Dim> void MdEngine<Dim>::plate_at_step(std::uint64_t k, double& zp
 }
 
 template <int Dim> void MdEngine<Dim>::build_neighbours() {
+    // A diverging state stops here, before its positions reach the cell list.
+    check_state();
     // Wrap periodic coordinates into [0, period).
     for (int k = 0; k < Dim; ++k) {
         if (!domain_.periodic[k]) continue;
