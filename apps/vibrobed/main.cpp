@@ -248,6 +248,8 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
             paper_figure_names().end())
         throw InputError(fmt::format("paper {}: must be fig1, fig2, fig3, fig4, fig5 or all", figure));
     const std::string base_out = o.out_dir;
+    std::size_t unexpected = 0;
+    std::string first_unexpected;
     for (const auto& f : figs) {
         o.out_dir = base_out.empty() ? fmt::format("paper-{}{}", f, o.quick ? "-quick" : "")
                                      : (figs.size() > 1 ? (fs::path(base_out) / f).string() : base_out);
@@ -257,13 +259,30 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
         });
         progress.finish();
         for (const auto& line : r.summary) std::cout << line << '\n';
-        // A failed point is a physics breakdown the paper met too (x_max comparable to the
-        // radius at long t_c and high alpha): reported and left out of the figure.
+        // By design, a point whose run breaks down physically (beads pass through each
+        // other: x_max comparable to the radius at long t_c and high alpha, which the paper
+        // met too) is left out of the figure and its fits, and the output says so; any
+        // other failure is an error (exit 3, as `sweep`).
         for (const auto& fail : r.failures)
             std::cerr << "point left out (run failed): " << fail << '\n';
+        if (!r.failures.empty())
+            std::cout << fmt::format("{}: {} point(s) left out by design: their runs failed ({} a "
+                                     "physics breakdown; listed on stderr and as \"failures\" in "
+                                     "{}/{}-results.json)\n",
+                                     f, r.failures.size(),
+                                     r.unexpected_failures
+                                         ? fmt::format("{} not", r.unexpected_failures)
+                                         : std::string("each"),
+                                     o.out_dir, f);
+        if (r.unexpected_failures && first_unexpected.empty()) first_unexpected = r.failures.back();
+        unexpected += r.unexpected_failures;
         std::cout << fmt::format("{}: {}/{}.png, .svg; numbers in {}/{}-results.json\n", f,
                                  o.out_dir, f, o.out_dir, f);
     }
+    if (unexpected)
+        throw SimulationError(fmt::format("{} run(s) failed for another reason than a physics "
+                                          "breakdown (listed above; one: {}); rerun to retry them",
+                                          unexpected, first_unexpected));
     return 0;
 }
 

@@ -11,8 +11,14 @@
 namespace fs = std::filesystem;
 
 namespace {
+/// Runs vibrobed; its standard output is kept in last_out.
+std::string last_out;
 int run(const std::string& args) {
-    const int raw = std::system((std::string(VIBROBED_CLI) + " " + args + " >/dev/null 2>&1").c_str());
+    const auto out = fs::temp_directory_path() / "vibrobed_paper_stdout.txt";
+    const int raw = std::system(
+        (std::string(VIBROBED_CLI) + " " + args + " >" + out.string() + " 2>/dev/null").c_str());
+    std::ifstream in(out);
+    last_out.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 nlohmann::json results(const fs::path& dir, const std::string& fig) {
@@ -31,6 +37,13 @@ TEST_P(PaperQuick, ReportsSlopesAndDrawsTheFigure) {
     EXPECT_TRUE(fs::exists(dir / (fig + ".png")));
     EXPECT_TRUE(fs::exists(dir / (fig + ".svg")));
     const auto r = results(dir, fig);
+    // Points whose runs broke down are left out by design and the output says so (it used
+    // to exit 0 without a word on stdout); any other failure would exit 3.
+    if (!r["failures"].empty())
+        EXPECT_NE(last_out.find(fig + ": " + std::to_string(r["failures"].size()) +
+                                " point(s) left out by design"),
+                  std::string::npos)
+            << last_out;
     if (fig == "fig2") {
         // Paper: 1.495 +- 0.009; the quick series must land within 5 of its own errors.
         const auto& f = r["md_fit_vs_A0_omega"];

@@ -223,6 +223,7 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             }
             ++rep.failed;
             rep.failures.push_back(p.run_id + ": " + message);
+            rep.failure_kinds.push_back(kind);
             finish(false);
         }
     };

@@ -57,6 +57,9 @@ struct SweepReport {
     std::string jobs_note;
     /// "run_id: message" of each failed run.
     std::vector<std::string> failures;
+    /// Its kind, in the same order: "simulation" (a SimulationError, a physics breakdown)
+    /// or "input" (an InputError from the engine).
+    std::vector<std::string> failure_kinds;
 };
 
 /// The store file of a sweep directory: store_path, or DIR/sweep.sqlite.

@@ -124,6 +124,8 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
         if (progress) progress(total - p.to_run + p.finished + p.failed, total);
     });
     result.failures = report.failures;
+    for (const auto& kind : report.failure_kinds)
+        result.unexpected_failures += kind != "simulation";
     ResultsStore store(store_path_for(o.out_dir), ResultsStore::Mode::read_only);
     std::vector<SeriesRuns> out;
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -549,6 +551,7 @@ PaperResult fig1(const PaperOptions& o, const std::function<void(std::size_t, st
         nlohmann::json obs;
         std::string profile;
         std::string error;
+        bool unexpected = false;
     };
     std::vector<Out> outs(alphas.size());
     std::vector<RunConfig> configs;
@@ -580,8 +583,11 @@ PaperResult fig1(const PaperOptions& o, const std::function<void(std::size_t, st
                 const auto r = run_scenario(configs[k], cb);
                 outs[k].obs = r.observables;
                 outs[k].profile = profile_csv(r.measurement, resolved_json(configs[k]));
+            } catch (const SimulationError& e) {
+                outs[k].error = e.what();
             } catch (const std::exception& e) {
                 outs[k].error = e.what();
+                outs[k].unexpected = true;
             }
             std::lock_guard lock(mu);
             if (pr) pr(++done, configs.size());
@@ -601,6 +607,7 @@ PaperResult fig1(const PaperOptions& o, const std::function<void(std::size_t, st
         const auto& out = outs[k];
         if (!out.error.empty()) {
             res.failures.push_back(fmt::format("alpha = {}: {}", alphas[k], out.error));
+            res.unexpected_failures += out.unexpected;
             continue;
         }
         std::vector<double> x, z, r;

@@ -26,6 +26,9 @@ struct PaperResult {
     std::vector<std::string> summary;
     /// Runs that failed (run id: message); their points are missing from the figure.
     std::vector<std::string> failures;
+    /// How many of them failed for another reason than a physics breakdown
+    /// (SimulationError): those are not left out by design, and the command fails.
+    std::size_t unexpected_failures = 0;
 };
 
 /// The figure names: fig1 .. fig5.
