@@ -3,6 +3,7 @@
 // (SimulationError), 1 anything else.
 #include "analysis_commands.hpp"
 #include "cli_checks.hpp"
+#include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/core/error.hpp"
@@ -105,7 +106,7 @@ nlohmann::json resources_json(const ResourceEstimate& e) {
 int cmd_check(const CommonArgs& a, bool json) {
     const RunConfig c = load(a);
     const PreflightReport pre = preflight(c, default_limits(a.force));
-    const auto d = derived_parameters(c);
+    const DerivedParameters d = derived_parameters(c);
     if (json) {
         nlohmann::json j;
         j["scenario"] = resolved_json(c);
@@ -116,8 +117,12 @@ int cmd_check(const CommonArgs& a, bool json) {
     }
     std::cout << fmt::format("{}: valid ({} engine, N = {})\n", a.scenario, engine_name(c.engine),
                              pre.beads);
-    for (const auto& [k, v] : d.items()) std::cout << fmt::format("  {:<28} {}\n", k, v.dump());
-    std::cout << fmt::format("  {:<28} memory {}, {:.3g} {}, output {}\n", "estimated",
+    for (const auto& row : derived_rows(d))
+        std::cout << fmt::format("  {:<10} {:>11} {:<6} {} ({})\n", row.symbol,
+                                 row.value ? format_quantity(*row.value, row.integer) : "n/a",
+                                 std::string_view(row.unit) == "1" ? "" : row.unit, row.meaning,
+                                 row.name);
+    std::cout << fmt::format("  {:<10} memory {}, {:.3g} {}, output {} (estimated)\n", "resources",
                              byte_text(pre.estimate.memory_bytes), pre.estimate.work,
                              pre.estimate.work_unit, byte_text(pre.estimate.output_bytes));
     return 0;
@@ -150,6 +155,11 @@ std::string write_outputs(const std::string& dir,
     return {};
 }
 
+/// "1.6e-04", or "n/a" for an unknown error.
+std::string error_text(const std::optional<double>& e) {
+    return e ? fmt::format("{:.1e}", *e) : std::string("n/a");
+}
+
 int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const RunConfig c = load(a);
     const PreflightReport pre = preflight(c, default_limits(a.force));
@@ -157,27 +167,28 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const bool created = prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
 
-    std::unique_ptr<XyzWriter> xyz;
+    std::unique_ptr<TrajectoryWriter<2>> trajectory;
     RunResult r;
     Progress progress(!quiet && isatty(STDERR_FILENO));
     try {
         check_output_directory(out_dir, pre.estimate.output_bytes);
         if (c.output.snapshot_interval > 0)
-            xyz = std::make_unique<XyzWriter>((fs::path(out_dir) / "snapshots.xyz").string(),
-                                              scenario_json, c.scenario.box.width);
+            trajectory = make_trajectory_writer<2>(c.output.trajectory, out_dir, trajectory_info(c));
         RunCallbacks cb;
         cb.progress = [&](double f) { progress.update(f); };
         cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
-            if (xyz) xyz->write(s, cycle);
+            if (trajectory) trajectory->write(s, cycle);
         };
         r = run_scenario(c, cb);
         progress.finish();
     } catch (...) {
-        // Nothing of a failed run is left behind: no temporaries, no empty directory.
+        // Nothing of a failed run is left behind: the directory was empty (or new) before
+        // the run, so whatever is in it now (a trajectory's temporaries) is the run's.
         progress.finish();
-        xyz.reset();
+        trajectory.reset();
         std::error_code ec;
-        if (created && fs::is_empty(out_dir, ec)) fs::remove(out_dir, ec);
+        for (const auto& e : fs::directory_iterator(out_dir, ec)) fs::remove_all(e.path(), ec);
+        if (created) fs::remove(out_dir, ec);
         throw;
     }
 
@@ -201,10 +212,12 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     }
     files.emplace_back("summary.json", summary_json(c, r).dump(2) + "\n");
     std::string error;
-    if (xyz) try {
-            xyz->commit();
+    bool trajectory_lost = false;
+    if (trajectory) try {
+            trajectory->commit();
         } catch (const std::exception& e) {
             error = e.what();
+            trajectory_lost = true;
         }
     if (error.empty()) error = write_outputs(out_dir, files);
     if (!error.empty()) {
@@ -213,7 +226,7 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
             rescue.empty() ? "no directory could be made" : write_outputs(rescue, files);
         if (again.empty()) {
             std::cerr << fmt::format("error: {}; the results were written to {} instead{}\n", error,
-                                     rescue, xyz ? " (snapshots.xyz is lost)" : "");
+                                     rescue, trajectory_lost ? " (the trajectory is lost)" : "");
         } else {
             std::cerr << fmt::format("error: {}, and elsewhere too ({}); summary.json follows on "
                                      "standard output\n",
@@ -224,18 +237,20 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     }
 
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << '\n';
-    const auto& o = r.observables;
-    std::cout << fmt::format("h_cm - h_cm0 = {:.4e} +- {:.1e} m  (h_cm = {:.4e} m at phase zero, "
+    const Observables& o = r.observables;
+    std::cout << fmt::format("h_cm - h_cm0 = {:.4e} +- {} m  (h_cm = {:.4e} m at phase zero, "
                              "h_cm0 = {:.4e} m)\n",
-                             o["delta_h"].get<double>(), o["delta_h_error"].get<double>(),
-                             o["h_cm_phase0"].get<double>(), o["h_cm0"].get<double>());
+                             o.delta_h, error_text(o.delta_h_error), o.h_cm_phase0,
+                             o.h_cm0);
+    if (!o.delta_h_error)
+        std::cout << fmt::format("(error unknown: block averaging needs at least {} measured "
+                                 "cycles)\n",
+                                 min_blocks_for_error);
     std::cout << fmt::format("A0 omega = {:.4g} m/s, alpha = {:.4g}, X = {:.4g}, sigma = {}, "
                              "max overlap = {:.3g} d0, {:.1f} s\n",
-                             o["A0_omega"].get<double>(), o["alpha"].get<double>(),
-                             o["X"].get<double>(),
-                             o["sigma"].is_null() ? std::string("n/a")
-                                                  : fmt::format("{:.3g}", o["sigma"].get<double>()),
-                             o["max_overlap_over_d"].get<double>(), r.wall_seconds);
+                             o.A0_omega, o.alpha, o.X,
+                             o.sigma ? fmt::format("{:.3g}", *o.sigma) : std::string("n/a"),
+                             o.max_overlap_over_d, r.wall_seconds);
     std::cout << "results in " << out_dir << '\n';
     return 0;
 }

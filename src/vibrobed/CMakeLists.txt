@@ -10,13 +10,14 @@ configure_file(core/version.hpp.in ${PROJECT_BINARY_DIR}/generated/vibrobed/core
 add_library(vibrobed_observe INTERFACE)
 target_link_libraries(vibrobed_observe INTERFACE vibrobed_core)
 
-add_library(vibrobed_scenario STATIC scenario/scenario.cpp scenario/initial_state.cpp
-  scenario/state_validation.cpp)
+add_library(vibrobed_scenario STATIC scenario/scenario.cpp scenario/box.cpp scenario/packing.cpp
+            scenario/contact_spec.cpp scenario/initial_state.cpp scenario/state_validation.cpp)
 target_link_libraries(vibrobed_scenario PUBLIC vibrobed_core PRIVATE fmt::fmt)
 vibrobed_warnings(vibrobed_scenario)
 
-add_library(vibrobed_contact STATIC contact/spring_dashpot.cpp)
-target_link_libraries(vibrobed_contact PUBLIC vibrobed_core PRIVATE fmt::fmt)
+add_library(vibrobed_contact STATIC contact/spring_dashpot.cpp contact/hertz.cpp
+                                    contact/contact_model.cpp)
+target_link_libraries(vibrobed_contact PUBLIC vibrobed_scenario PRIVATE fmt::fmt)
 vibrobed_warnings(vibrobed_contact)
 
 add_library(vibrobed_md STATIC md/md_engine.cpp)
@@ -30,10 +31,16 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ed/CMakeLists.txt)
   add_subdirectory(ed)
 endif()
 
-add_library(vibrobed_io STATIC io/scenario_toml.cpp io/state_csv.cpp io/text_file.cpp io/output_check.cpp
-  io/writers.cpp)
+# Trajectories in H5MD go through the HDF5 C library (Debian: libhdf5-dev). Found with
+# pkg-config: CMake's FindHDF5 needs the C language enabled for a test compile.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
+add_library(vibrobed_io STATIC io/scenario_toml.cpp io/writers.cpp io/summary.cpp
+                               io/state_csv.cpp io/text_file.cpp io/output_check.cpp
+                               io/trajectory.cpp io/trajectory_xyz.cpp io/trajectory_h5md.cpp
+                               io/trajectory_vtk.cpp)
 target_link_libraries(vibrobed_io PUBLIC vibrobed_scenario vibrobed_observe nlohmann_json::nlohmann_json
-                                  PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
+                                  PRIVATE tomlplusplus::tomlplusplus fmt::fmt PkgConfig::HDF5)
 vibrobed_warnings(vibrobed_io)
 
 add_library(vibrobed_runner STATIC runner/run.cpp runner/preflight.cpp)

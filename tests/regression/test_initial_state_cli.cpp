@@ -103,7 +103,7 @@ TEST_F(InitialStateCli, TheFinalStateOfAnMdRunSeedsAnother) {
     ASSERT_EQ(cli("run " + lattice.string() + " --quiet --out " + p("a")).status, 0);
     const std::string final_csv = slurp(p("a/final.csv"));
     EXPECT_EQ(final_csv.rfind("# vibrobed ", 0), 0u) << final_csv.substr(0, 80);
-    EXPECT_NE(final_csv.find("\nx,z,vx,vz,diameter\n"), std::string::npos);
+    EXPECT_NE(final_csv.find("\nx,z,vx,vz,diameter"), std::string::npos); // (and omega if spun)
     const auto next = write("next.toml", scenario("a/final.csv"));
     const auto r = cli("run " + next.string() + " --quiet --out " + p("b"));
     ASSERT_EQ(r.status, 0) << r.err;
@@ -138,7 +138,7 @@ TEST_F(InitialStateCli, ResultsThatCannotBeWrittenAreSavedElsewhere) {
            "/snapshots.xyz.tmp ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i+1)); done; mkdir -p " +
            out + "/profile.csv/x; wait $pid");
     EXPECT_EQ(r.status, 2) << r.err;
-    EXPECT_NE(r.err.find("cannot write"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("profile.csv"), std::string::npos) << r.err;
     const auto at = r.err.find("written to ");
     ASSERT_NE(at, std::string::npos) << r.err;
     const std::string rescue = r.err.substr(at + 11, r.err.find(" instead") - at - 11);

@@ -51,7 +51,7 @@ TEST(MdHugeSpeeds, CellListClampsEnormousAndNonFinitePositions) {
                                  Vec<2>{{-far, far}}, Vec<2>{{5e-3, 5e-3}}};
         std::vector<double> d(r.size(), 1e-3);
         for (const bool periodic : {false, true}) {
-            SearchDomain<2> dom;
+            PeriodicDomain<2> dom;
             dom.periodic = {periodic, false};
             dom.period = {13e-3, 0.0};
             CellList<2> cl;

@@ -96,7 +96,7 @@ TEST_F(SweepHardening, EditingTheInputCsvRerunsItsPoints) {
     for (const auto& id : store.run_ids()) {
         const auto rec = store.get(id);
         five += rec->scenario["particles"]["count"] == 5;
-        EXPECT_EQ(rec->summary.contains("inputs"), true);
+        EXPECT_TRUE(rec->summary.inputs.contains("particles.initial"));
     }
     EXPECT_EQ(five, 2);
 }

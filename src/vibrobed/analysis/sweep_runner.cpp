@@ -29,9 +29,11 @@ void prepare_sweep_directory(const std::string& out_dir) {
     std::error_code ec;
     if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
         throw InputError(fmt::format("--out {}: exists and is not a directory", out_dir));
-    fs::create_directories(fs::path(out_dir) / "runs", ec);
-    if (ec)
-        throw InputError(fmt::format("--out {}: cannot be created ({})", out_dir, ec.message()));
+    try {
+        create_directories_durably((fs::path(out_dir) / "runs").string());
+    } catch (const std::runtime_error& e) {
+        throw InputError(fmt::format("--out {}: cannot be created ({})", out_dir, e.what()));
+    }
 }
 
 namespace {
@@ -58,7 +60,7 @@ RunRecord execute(const PlannedRun& p) {
     r.started_at = utc_now_iso8601();
     const RunResult result = run_scenario(p.config);
     r.finished_at = utc_now_iso8601();
-    r.summary = summary_json(p.config, result);
+    r.summary = make_summary(p.config, result);
     r.profile_csv = profile_csv(result.measurement, p.scenario);
     if (p.config.output.timeseries)
         r.timeseries_csv = timeseries_csv(result.measurement, p.scenario);

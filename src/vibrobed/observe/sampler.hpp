@@ -3,10 +3,12 @@
 // perform transient cycles, then sample the system at plate phases t = t0 + (k + j/S)/f
 // for measure cycles k and S samples per cycle, j = 0 being phase zero (plate at z = 0,
 // moving up).
+#include "vibrobed/core/cancel.hpp"
 #include "vibrobed/observe/block_average.hpp"
 #include "vibrobed/observe/com_height.hpp"
 #include "vibrobed/observe/density_profile.hpp"
 #include "vibrobed/observe/engine.hpp"
+#include "vibrobed/observe/rotation.hpp"
 
 #include <cstddef>
 #include <vector>
@@ -50,6 +52,7 @@ struct Measurement {
     double potential_energy = 0.0;   ///< time average of sum m g z [J]
     double elastic_energy = 0.0;     ///< time average of the contact springs' energy [J]
     double mean_square_speed = 0.0;  ///< time average of <v^2> [m^2/s^2]
+    RotationSample rotation;         ///< time averages of the rotational observables
     DensityProfile profile{100, 0.02, true};
     CollisionCounts collisions;      ///< during the measurement
     double transient_max_overlap = 0.0; ///< largest penetration before the measurement [m]
@@ -76,16 +79,24 @@ template <int Dim> double mean_square_speed(const Snapshot<Dim>& s) {
     return s.size() ? v2 / static_cast<double>(s.size()) : 0.0;
 }
 
+/// Throws Cancelled if a stop was requested on the token (null: never).
+inline void throw_if_cancelled(const CancelToken* cancel) {
+    if (cancel && cancel->requested()) throw Cancelled(cancel->reason());
+}
+
 /// Runs the protocol on any engine. on_frame(snapshot, cycle) is called at phase zero of
 /// every snapshot_interval-th measurement cycle (and at its start); on_progress(fraction)
-/// after every cycle, transient included.
+/// after every cycle, transient included. The cancel token (may be null) is checked before
+/// every transient cycle and every sample: once requested, sample() throws Cancelled and
+/// the engine is left at the last time it was advanced to.
 template <Engine E, class OnFrame, class OnProgress>
 Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
-                   OnProgress&& on_progress) {
+                   OnProgress&& on_progress, const CancelToken* cancel = nullptr) {
     const double T = plan.period;
     const std::size_t S = plan.samples_per_cycle;
     const std::size_t total_cycles = plan.transient_cycles + plan.measure_cycles;
     for (std::size_t c = 1; c <= plan.transient_cycles; ++c) {
+        throw_if_cancelled(cancel);
         engine.advance_to(static_cast<double>(c) * T);
         on_progress(static_cast<double>(c) / static_cast<double>(total_cycles));
     }
@@ -103,6 +114,7 @@ Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
     h0_series.reserve(plan.measure_cycles);
     hmean_series.reserve(plan.measure_cycles);
     double sum_ek = 0.0, sum_ep = 0.0, sum_el = 0.0, sum_v2 = 0.0;
+    RotationSample sum_rot;
     CycleRecord rec;
     double cycle_sum = 0.0;
     const std::size_t n_samples = plan.measure_cycles * S;
@@ -112,6 +124,7 @@ Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
         const std::size_t j = k % S;
         const double t = t0 + (static_cast<double>(cycle) + static_cast<double>(j) /
                                                                 static_cast<double>(S)) * T;
+        throw_if_cancelled(cancel);
         engine.advance_to(t);
         const auto snap = engine.snapshot();
         const double h = com_height(snap);
@@ -153,6 +166,12 @@ Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
         sum_ep += ep;
         sum_el += snap.elastic_energy;
         sum_v2 += mean_square_speed(snap);
+        const RotationSample rot = rotation_sample(snap);
+        sum_rot.rotational_energy += rot.rotational_energy;
+        sum_rot.translational_temperature += rot.translational_temperature;
+        sum_rot.rotational_temperature += rot.rotational_temperature;
+        sum_rot.mean_spin += rot.mean_spin;
+        sum_rot.mean_square_spin += rot.mean_square_spin;
         ++m.samples;
     }
     const double ns = m.samples ? static_cast<double>(m.samples) : 1.0;
@@ -160,6 +179,10 @@ Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
     m.potential_energy = sum_ep / ns;
     m.elastic_energy = sum_el / ns;
     m.mean_square_speed = sum_v2 / ns;
+    m.rotation = {sum_rot.rotational_energy / ns, sum_rot.translational_temperature / ns,
+                  sum_rot.rotational_temperature / ns, sum_rot.mean_spin / ns,
+                  sum_rot.mean_square_spin / ns};
+    // Errors stay unknown (nullopt) with fewer than min_blocks_for_error measured cycles.
     m.com_height_phase0 = block_average(h0_series);
     m.com_height_mean = block_average(hmean_series);
     m.collisions = engine.stats().collisions - c0;

@@ -60,31 +60,29 @@ double ball_volume(int dim) {
     return dim == 1 ? 2.0 : dim == 2 ? std::numbers::pi : 4.0 * std::numbers::pi / 3.0;
 }
 
-/// The MD contact of two d0 beads and of a bead with a wall (docs/physics.md), from
-/// (epsilon, t_c); the checks below make sure every number is ordinary before the engine
-/// builds it.
-struct MdContact {
-    double omega0_sq = 0.0;      ///< K/m_red [1/s^2]
-    double gamma = 0.0;          ///< [1/s]
-    double wall_omega0_sq = 0.0; ///< K_w/m [1/s^2]
-    double wall_gamma = 0.0;     ///< [1/s]
-};
-
-MdContact md_contact(const Scenario& s) {
-    const double tc = s.contact.contact_time;
-    const double w = std::numbers::pi / tc;
-    MdContact m;
-    m.gamma = -std::log(s.contact.restitution) / tc;
-    m.omega0_sq = w * w + m.gamma * m.gamma;
-    m.wall_gamma = -std::log(s.contact.wall_restitution) / tc;
-    m.wall_omega0_sq = w * w + m.wall_gamma * m.wall_gamma;
-    return m;
+/// The key (and its value) that sets the MD contact's stiffness: contact.youngs_modulus for
+/// Hertz from the modulus, else contact.contact_time.
+std::pair<std::string, std::string> stiffness_key(const Scenario& s) {
+    if (s.contact.model == NormalLaw::hertz && s.contact.youngs_modulus)
+        return {"contact.youngs_modulus", num(*s.contact.youngs_modulus)};
+    return {"contact.contact_time", num(s.contact.contact_time)};
 }
 
-/// Largest penetration [m] of a contact with omega0^2, gamma hit at speed v (Eq. 10).
-double overlap_at(double omega0_sq, double gamma, double v) {
-    const SpringDashpot sd{omega0_sq, gamma};
-    return sd.max_overlap(v, 1.0);
+/// Overlap [m] of a bead of mass m and radius r pressed against a wall (or the plate) by a
+/// force F, and against a d0 bead of the pair law (R* = d0/4): linear F = K delta, Hertz
+/// F = k sqrt(R*) delta^(3/2).
+double static_overlap(const MdContactModel& model, const ContactCoefficients& c, double radius,
+                      double force) {
+    if (model.normal == NormalLaw::linear) return force / c.stiffness;
+    return std::pow(force / (c.stiffness * std::sqrt(radius)), 2.0 / 3.0);
+}
+
+/// Largest overlap [m] of a bead of mass m, radius r hitting a wall at speed v (Eq. 10 for
+/// the linear law; Tsuji's for Hertz).
+double wall_overlap(const MdContactModel& model, double m, double r, double v) {
+    const ContactCoefficients w = model.wall(m, r);
+    if (model.normal == NormalLaw::linear) return SpringDashpot{w.stiffness, w.damping}.max_overlap(v, m);
+    return model.hertz_wall.max_overlap * hertz_length_scale(m, w.stiffness * std::sqrt(r), v);
 }
 
 /// The given key whose value is farthest from an ordinary one, for errors about a quantity
@@ -111,11 +109,14 @@ std::string listing(const std::vector<Candidate>& v) {
     return s;
 }
 
-/// Number of beads in layers of n_b (N/n_b, at least 1).
+/// Number of layers of the resting bed, N/n_b (at least 1): n_b of Eq. 14 in 2D, the
+/// floor area over that of a bead in a hexagonal layer (sqrt(3)/2 d0^2) in 3D, 1 in 1D.
 double layers_of(const Scenario& s) {
+    const double d0 = s.particles.diameter;
     const double nb =
-        s.dim == 2 ? beads_per_layer(s.box.width, s.particles.diameter, s.box.periodic_sides())
-                   : 1.0;
+        s.dim == 2   ? beads_per_layer(s.box.width, d0, s.box.periodic_sides())
+        : s.dim == 3 ? s.box.floor_area() / (std::sqrt(3.0) / 2.0 * d0 * d0)
+                     : 1.0;
     return std::max(1.0, static_cast<double>(s.particles.count) / std::max(1.0, nb));
 }
 
@@ -133,86 +134,88 @@ double initial_speed_scale(const RunConfig& c) {
         c.initial_file->state);
 }
 
-void check_md(const RunConfig& c) {
+void check_md(const RunConfig& c, double speed_bound) {
     const Scenario& s = c.scenario;
+    const double d0 = s.particles.diameter, m0 = s.mass_of(d0), r0 = 0.5 * d0;
     const double tc = s.contact.contact_time;
-    const MdContact m = md_contact(s);
-    if (!std::isnormal(m.omega0_sq) || !std::isnormal(m.wall_omega0_sq) ||
-        !std::isfinite(m.gamma) || !std::isfinite(m.wall_gamma))
-        throw InputError("contact.contact_time", num(tc),
-                         fmt::format("gives K/m_red = (pi/t_c)^2 + gamma^2 = {} 1/s^2 and gamma = "
-                                     "{} 1/s (wall: {} 1/s^2, {} 1/s): they must be finite and "
-                                     "normal",
-                                     num(m.omega0_sq), num(m.gamma), num(m.wall_omega0_sq),
-                                     num(m.wall_gamma)));
+    const MdContactModel model = make_md_contact_model(s);
+    const ContactCoefficients w = model.wall(m0, r0);
+    const auto [kkey, kvalue] = stiffness_key(s);
+    if (!std::isnormal(model.pair.stiffness) || !std::isfinite(model.pair.damping) ||
+        !std::isnormal(w.stiffness) || !std::isfinite(w.damping))
+        throw InputError(kkey, kvalue,
+                         fmt::format("gives the contact stiffness {} and damping {} (a d0 bead on a "
+                                     "wall: {}, {}): they must be finite, the stiffness a normal "
+                                     "positive number",
+                                     num(model.pair.stiffness), num(model.pair.damping),
+                                     num(w.stiffness), num(w.damping)));
     // The time step and the steps per cycle.
-    const double dt_c = md_min_contact_time(s);
-    const double dt = md_resolve_timestep(s, c.md, sample_interval(c));
-    const std::string dt_key = c.md.timestep > 0.0 ? "md.timestep" : "contact.contact_time";
-    const double dt_value = c.md.timestep > 0.0 ? c.md.timestep : tc;
-    if (!(std::isnormal(dt_c) && std::isnormal(dt) && dt > 0.0))
-        throw InputError(dt_key, num(dt_value),
-                         fmt::format("gives the MD time step {} s (t_c,min = {} s): it must be a "
-                                     "normal positive number",
-                                     num(dt), num(dt_c)));
+    const double tc_min = md_min_contact_time(s, speed_bound);
+    const double dt = md_resolve_timestep(s, c.md, sample_interval(c), speed_bound);
+    const bool given = c.md.timestep > 0.0;
+    const std::string dt_key = given ? "md.timestep" : kkey;
+    const std::string dt_value = given ? num(c.md.timestep) : kvalue;
+    if (!(std::isnormal(tc_min) && std::isnormal(dt) && dt > 0.0))
+        throw InputError(dt_key, dt_value,
+                         fmt::format("gives the MD time step {} s (shortest contact time {} s): it "
+                                     "must be a normal positive number",
+                                     num(dt), num(tc_min)));
     const double steps = c.period() / dt;
     if (!std::isfinite(steps))
-        throw InputError(dt_key, num(dt_value),
+        throw InputError(dt_key, dt_value,
                          fmt::format("gives {} MD steps per cycle of {} s: not finite", num(steps),
                                      num(c.period())));
     // Certain breakdowns: the MD engine stops when a penetration exceeds half the smallest
     // diameter (beads pass through each other). Refuse what reaches it by construction.
     const double half_d = 0.5 * s.min_diameter();
-    // (1) At rest, the bottom contact carries the bed's weight, N/n_b layers of beads:
-    //     m g layers = K_pair delta = (m/2) omega0^2 delta, and m omega_w^2 delta at the plate.
-    const double layers = layers_of(s);
-    const double sag_pair = 2.0 * layers * s.gravity / m.omega0_sq;
-    const double sag_wall = s.box.has_plate() ? layers * s.gravity / m.wall_omega0_sq : 0.0;
-    const double sag = std::max(sag_pair, sag_wall);
+    // (1) At rest the bottom contacts carry the bed's weight, N/n_b layers of beads.
+    const double weight = layers_of(s) * m0 * s.gravity;
+    const double sag = std::max(static_overlap(model, model.pair, 0.25 * d0, weight),
+                                s.box.has_plate() ? static_overlap(model, w, r0, weight) : 0.0);
     if (!(sag < half_d)) {
-        const std::vector<Candidate> keys = {
-            {"contact.contact_time", tc, 1e-4},
-            {"gravity.g", s.gravity, 9.81},
-            {"particles.count", static_cast<double>(s.particles.count), 100.0},
-            {"particles.diameter", s.particles.diameter, 1e-3}};
-        const auto& w = farthest(keys);
-        throw InputError(w.key,
-                         w.key == "particles.count" ? number_text(s.particles.count) : num(w.value),
+        std::vector<Candidate> keys = {{kkey, kkey == "contact.contact_time" ? tc : *s.contact.youngs_modulus,
+                                        kkey == "contact.contact_time" ? 1e-4 : 1e11},
+                                       {"gravity.g", s.gravity, 9.81},
+                                       {"particles.count", static_cast<double>(s.particles.count), 100.0},
+                                       {"particles.diameter", d0, 1e-3}};
+        const auto& f = farthest(keys);
+        throw InputError(f.key, f.key == "particles.count" ? number_text(s.particles.count) : num(f.value),
                          fmt::format("the contacts are too soft for the bed's weight: {} press the "
                                      "bottom beads {} m = {:.3g} d into each other or the plate at "
-                                     "rest, beyond d/2 where beads pass through each other (use "
-                                     "a shorter contact_time)",
-                                     listing(keys), num(sag), sag / s.particles.diameter));
+                                     "rest, beyond d/2 where beads pass through each other (stiffer "
+                                     "contacts: a shorter contact_time)",
+                                     listing(keys), num(sag), sag / d0));
     }
-    // (2) A bead moving at the largest initial speed hits one at rest (or a wall).
+    // (2) A bead moving at the largest initial speed hits one at rest, or a wall.
     const double v0 = initial_speed_scale(c);
     if (v0 > 0.0) {
-        const double x = std::max(overlap_at(m.omega0_sq, m.gamma, v0),
-                                  overlap_at(m.wall_omega0_sq, m.wall_gamma, v0));
+        const double x = std::max(md_max_overlap(model, 0.5 * m0, 0.25 * d0, v0),
+                                  wall_overlap(model, m0, r0, v0));
         if (!(x < half_d)) {
             const bool from_file = s.particles.initial_velocity != InitialVelocity::random;
             throw InputError(from_file ? "particles.initial" : "particles.initial_speed",
                              from_file ? "\"" + s.particles.initial_file + "\"" : num(v0),
                              fmt::format("an impact at the initial speed {} m/s penetrates {} m = "
-                                         "{:.3g} d with contact.contact_time = {} s, beyond d/2 "
-                                         "where beads pass through each other in MD",
-                                         num(v0), num(x), x / s.particles.diameter, num(tc)));
+                                         "{:.3g} d with {} = {}, beyond d/2 where beads pass "
+                                         "through each other in MD",
+                                         num(v0), num(x), x / d0, kkey, kvalue));
         }
     }
     // (3) The plate at its peak speed A0 omega meets a bead at rest.
     if (s.box.has_plate() && s.drive.moving()) {
         const double v = s.drive.max_speed();
-        const double x = overlap_at(m.wall_omega0_sq, m.wall_gamma, v);
+        const double x = wall_overlap(model, m0, r0, v);
         if (!(x < half_d)) {
             const std::vector<Candidate> keys = {{"drive.amplitude", s.drive.amplitude, 1e-3},
                                                  {"drive.frequency", s.drive.frequency, 50.0},
-                                                 {"contact.contact_time", tc, 1e-4}};
-            const auto& w = farthest(keys);
-            throw InputError(w.key, num(w.value),
+                                                 {kkey, kkey == "contact.contact_time" ? tc : *s.contact.youngs_modulus,
+                                                  kkey == "contact.contact_time" ? 1e-4 : 1e11}};
+            const auto& f = farthest(keys);
+            throw InputError(f.key, num(f.value),
                              fmt::format("{} give a plate speed A0 omega = {} m/s that presses a "
                                          "resting bead {} m = {:.3g} d into the plate, beyond d/2 "
                                          "where MD breaks down",
-                                         listing(keys), num(v), num(x), x / s.particles.diameter));
+                                         listing(keys), num(v), num(x), x / d0));
         }
     }
 }
@@ -261,16 +264,14 @@ ResourceLimits default_limits(bool force) {
     return l;
 }
 
-void check_engine_parameters(const RunConfig& c) {
+void check_engine_parameters(const RunConfig& c, double speed_bound) {
     if (c.engine == EngineKind::md)
-        check_md(c);
+        check_md(c, speed_bound);
     else
         check_ed(c);
 }
 
-ResourceEstimate estimate_resources(const RunConfig& c) { return estimate_resources(c, true); }
-
-ResourceEstimate estimate_resources(const RunConfig& c, bool with_work) {
+ResourceEstimate estimate_resources(const RunConfig& c, bool with_work, double speed_bound) {
     const Scenario& s = c.scenario;
     const int D = s.dim;
     const double N = static_cast<double>(s.particles.count);
@@ -311,7 +312,7 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work) {
             const bool vertical = k == D - 1;
             if (vertical ? s.box.periodic_vertical() : s.box.periodic_sides())
                 periodic_cells *=
-                    std::max(1.0, std::floor((vertical ? s.box.height : s.box.width) / (a + skin)));
+                    std::max(1.0, std::floor((vertical ? s.box.height : s.box.extent(k)) / (a + skin)));
         }
         const double cells = std::max(std::max(1024.0, 8.0 * N), periodic_cells);
         e.memory.push_back(
@@ -320,7 +321,7 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work) {
         // ED cell grid of cells of d_max: every row between walls or periods; an open top is
         // capped at max(65536, 16 N) cells.
         double horizontal = 1.0;
-        for (int k = 0; k < D - 1; ++k) horizontal *= std::max(1.0, std::floor(s.box.width / a));
+        for (int k = 0; k < D - 1; ++k) horizontal *= std::max(1.0, std::floor(s.box.extent(k) / a));
         double cells = 0.0;
         if (s.box.open_top())
             cells = std::max(2.0 * horizontal, std::max(65536.0, 16.0 * N));
@@ -333,7 +334,7 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work) {
     if (s.particles.initial == InitialPlacement::random) {
         // Random sequential addition: a grid of cells of d_max over the placement region.
         double horizontal = 1.0;
-        for (int k = 0; k < D - 1; ++k) horizontal *= std::max(1.0, std::floor(s.box.width / a));
+        for (int k = 0; k < D - 1; ++k) horizontal *= std::max(1.0, std::floor(s.box.extent(k) / a));
         double height = s.box.height;
         std::string key = "box.height";
         if (s.box.open_top()) {
@@ -361,11 +362,12 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work) {
     // Work.
     if (!with_work) {
     } else if (md) {
-        const double dt = md_resolve_timestep(s, c.md, sample_interval(c));
+        const double dt = md_resolve_timestep(s, c.md, sample_interval(c), speed_bound);
         const double steps_per_cycle = T / dt;
         e.work_unit = "particle-steps";
-        const bool sample_bound = c.md.timestep <= 0.0 ? S >= T / (md_min_contact_time(s) / 50.0)
-                                                       : S >= T / c.md.timestep;
+        const bool sample_bound = c.md.timestep <= 0.0
+                                      ? S >= T / (md_min_contact_time(s, speed_bound) / 50.0)
+                                      : S >= T / c.md.timestep;
         e.work_factors = {{"beads N", N, "particles.count"},
                           {"cycles", cycles,
                            c.run.transient_cycles > c.run.measure_cycles ? "run.transient_cycles"
@@ -513,15 +515,19 @@ PreflightReport preflight(const RunConfig& c, const ResourceLimits& limits) {
         }
     };
     with_value([&] { check_memory(estimate_resources(c, false), limits); });
-    check_engine_parameters(c);
-    rep.estimate = estimate_resources(c);
-    with_value([&] { check_resources(rep.estimate, limits); });
+    // The state (its speeds bound the Hertz time step), then the engine's parameters and
+    // the work.
+    double speed_bound = 0.0;
     with_dimension(c.scenario.dim, [&](auto d) {
         constexpr int D = decltype(d)::value;
         const auto st = initial_state<D>(c);
         validate_initial_state<D>(c, st);
         rep.beads = st.size();
+        speed_bound = initial_speed_bound(st, c.scenario.gravity);
     });
+    check_engine_parameters(c, speed_bound);
+    rep.estimate = estimate_resources(c, true, speed_bound);
+    with_value([&] { check_resources(rep.estimate, limits); });
     return rep;
 }
 

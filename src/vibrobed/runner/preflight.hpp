@@ -63,9 +63,11 @@ struct ResourceEstimate {
 
 /// The estimate for a configuration whose scenario and engine parameters are valid
 /// (check_engine_parameters). with_work = false leaves the work out (work_unit empty),
-/// so that the memory can be checked before the engine's parameters.
-ResourceEstimate estimate_resources(const RunConfig& config);
-ResourceEstimate estimate_resources(const RunConfig& config, bool with_work);
+/// so that the memory can be checked before the engine's parameters. speed_bound [m/s] is
+/// initial_speed_bound of the initial state (md/md_engine.hpp; only the Hertz time step
+/// depends on it).
+ResourceEstimate estimate_resources(const RunConfig& config, bool with_work = true,
+                                    double speed_bound = 0.0);
 
 /// Throws InputError (naming the key of the largest part and the estimate) when the
 /// estimate exceeds the limits, unless limits.force. check_memory checks the memory alone.
@@ -97,7 +99,7 @@ PreflightReport preflight(const RunConfig& config);
 /// stiffness, damping and time step finite and normal, steps per cycle finite, and no
 /// certain breakdown (a resting bed's weight, the initial speed or the plate's peak speed
 /// pressing beads more than half a diameter into each other or into the plate).
-void check_engine_parameters(const RunConfig& config);
+void check_engine_parameters(const RunConfig& config, double speed_bound = 0.0);
 
 extern template ParticleState<1> initial_state<1>(const RunConfig&);
 extern template ParticleState<2> initial_state<2>(const RunConfig&);

@@ -31,10 +31,8 @@ std::vector<InputError> Scenario::problems() const {
         out.emplace_back(key, value, rule);
     };
     const auto& p = particles;
-    if (dim != 2)
-        bad("dimension", number_text(dim),
-            "must be 2 (the engines are dimension-generic, but the 3D packing builder and Eq. 14 "
-            "are not written yet)");
+    if (dim < 1 || dim > 3)
+        bad("dimension", number_text(dim), "must be 1 (a column), 2 (the paper's box) or 3");
     if (p.initial != InitialPlacement::file && p.count < 1)
         bad("particles.count", number_text(p.count), "must be >= 1");
     if (!finite_positive(p.diameter))
@@ -62,50 +60,45 @@ std::vector<InputError> Scenario::problems() const {
             "must be finite and >= 1");
     if (!(p.initial_speed >= 0.0 && std::isfinite(p.initial_speed)))
         bad("particles.initial_speed", num(p.initial_speed), "must be finite and >= 0 [m/s]");
+    if (!(p.inertia_factor > 0.0 && p.inertia_factor <= 1.0))
+        bad("particles.inertia_factor", num(p.inertia_factor),
+            "must be in (0, 1] (I = q m r^2; 0.4 for spheres, 0.5 for disks)");
     if (p.initial_velocity == InitialVelocity::random && !(p.initial_speed > 0.0))
         bad("particles.initial_speed", num(p.initial_speed),
             "must be > 0 [m/s] when initial_velocity = \"random\"");
 
     const bool diameter_ok =
         finite_positive(p.diameter) && p.polydispersity >= 0.0 && p.polydispersity < 1.0;
-    const double dmax = max_diameter();
-    // Boxes are at most this many largest diameters wide or high: cell grids, the lattice
-    // rows and the profile are then counted in ordinary integers (docs/reliability.md).
-    constexpr double max_extent = max_box_extent_in_diameters;
-    if (!finite_positive(box.width))
-        bad("box.width", num(box.width), "must be finite and > 0 [m]");
-    else if (diameter_ok && !box.periodic_sides() && box.width < 2.0 * dmax)
-        bad("box.width", num(box.width),
-            fmt::format("between side walls it must be at least two bead diameters (2 d_max = {} "
-                        "m): with one bead per row there is no triangular packing, and Eq. 14's "
-                        "n_b = L/d0 - 1/2 is meaningless",
-                        num(2.0 * dmax)));
-    else if (diameter_ok && box.width < dmax)
-        bad("box.width", num(box.width),
-            fmt::format("must be at least one bead diameter ({} m)", num(dmax)));
-    else if (diameter_ok && box.width > max_extent * dmax)
-        bad("box.width", num(box.width),
-            fmt::format("must be at most {:.0e} bead diameters ({} m)", max_extent,
-                        num(max_extent * dmax)));
-    if ((box.bottom == BottomBoundary::periodic) != (box.top == TopBoundary::periodic))
-        bad("box.top",
-            box.top == TopBoundary::periodic ? "\"periodic\""
-            : box.top == TopBoundary::wall   ? "\"wall\""
-                                             : "\"open\"",
-            "a \"periodic\" top and a \"periodic\" bottom go together");
-    if (!box.open_top()) {
-        if (!finite_positive(box.height))
-            bad("box.height", num(box.height),
-                "must be finite and > 0 [m] when the top is not open");
-        else if (diameter_ok && box.height < dmax)
-            bad("box.height", num(box.height),
-                fmt::format("must be at least one bead diameter ({} m)", num(dmax)));
-        else if (diameter_ok && box.height > max_extent * dmax)
-            bad("box.height", num(box.height),
-                fmt::format("must be at most {:.0e} bead diameters ({} m)", max_extent,
-                            num(max_extent * dmax)));
-    } else if (box.height != 0.0) {
-        bad("box.height", num(box.height), "not allowed with an open top (top = \"open\")");
+    const double dmax = diameter_ok ? max_diameter() : 0.0;
+    if (dim >= 1 && dim <= 3) {
+        const auto box_list = box_problems(box, dim, dmax);
+        out.insert(out.end(), box_list.begin(), box_list.end());
+        if (box_list.empty() && diameter_ok) {
+            // Boxes are at most this many largest diameters wide, deep or high: cell grids,
+            // lattice rows and profiles are then counted in ordinary integers
+            // (docs/reliability.md).
+            constexpr double max_extent = max_box_extent_in_diameters;
+            auto at_most = [&](const char* key, double v) {
+                if (v > max_extent * dmax)
+                    bad(key, num(v),
+                        fmt::format("must be at most {:.0e} bead diameters ({} m)", max_extent,
+                                    num(max_extent * dmax)));
+            };
+            at_most("box.width", box.width);
+            at_most("box.depth", box.depth);
+            at_most("box.radius", box.radius);
+            at_most("box.height", box.height);
+            // In 2D between walls the lattice rows hold floor(L/d) and floor(L/d) - 1 beads:
+            // below two diameters there is no triangular packing and n_b = L/d0 - 1/2 of
+            // Eq. 14 is meaningless (0.5 for L = d0, giving a negative delta_h).
+            if (dim == 2 && !box.periodic_sides() && box.width < 2.0 * dmax)
+                bad("box.width", num(box.width),
+                    fmt::format("between side walls in 2D it must be at least two bead "
+                                "diameters (2 d_max = {} m): with one bead per row there is no "
+                                "triangular packing, and Eq. 14's n_b = L/d0 - 1/2 is "
+                                "meaningless",
+                                num(2.0 * dmax)));
+        }
     }
     if (!(gravity >= 0.0 && std::isfinite(gravity)))
         bad("gravity.g", num(gravity), "must be finite and >= 0 [m/s^2] (it acts along -z)");
@@ -125,13 +118,8 @@ std::vector<InputError> Scenario::problems() const {
                             "acceleration A0 omega^2 = {} m/s^2, which must be finite",
                             num(drive.frequency), num(v), num(a)));
     }
-    if (!(contact.restitution > 0.0 && contact.restitution <= 1.0))
-        bad("contact.restitution", num(contact.restitution), "must be in (0, 1]");
-    if (!(contact.wall_restitution > 0.0 && contact.wall_restitution <= 1.0))
-        bad("contact.wall_restitution", num(contact.wall_restitution), "must be in (0, 1]");
-    if (!(contact.contact_time >= 0.0 && std::isfinite(contact.contact_time)))
-        bad("contact.contact_time", num(contact.contact_time),
-            "must be finite and >= 0 [s] (0 = not given)");
+    const auto contact_list = contact_problems(contact);
+    out.insert(out.end(), contact_list.begin(), contact_list.end());
     return out;
 }
 

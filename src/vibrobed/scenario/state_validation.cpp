@@ -26,6 +26,7 @@ template <int Dim> class Checker {
             values(i);
             fits_in_box(i);
             side_walls(i);
+            cylinder_wall(i);
             plate(i);
             lid(i);
             open_top(i);
@@ -84,24 +85,43 @@ template <int Dim> class Checker {
 
     void fits_in_box(std::size_t i) const {
         const double d = st_.diameter[i];
-        if (d > s_.box.width)
-            fail(fmt::format("{}: diameter = {} m is larger than the box width {} m", bead(i),
-                             num(d), num(s_.box.width)));
+        for (int k = 0; k < Dim - 1; ++k)
+            if (d > s_.box.extent(k))
+                fail(fmt::format("{}: diameter = {} m is larger than the box {} {} m", bead(i),
+                                 num(d), s_.box.cylinder() ? "diameter" : k == 0 ? "width" : "depth",
+                                 num(s_.box.extent(k))));
         if (!s_.box.open_top() && d > s_.box.height)
             fail(fmt::format("{}: diameter = {} m is larger than the box height {} m", bead(i),
                              num(d), num(s_.box.height)));
     }
 
     void side_walls(std::size_t i) const {
-        if (s_.box.periodic_sides()) return;
-        const double r = radius(i), L = s_.box.width, tol = wall_tolerance(i);
+        if (s_.box.periodic_sides() || s_.box.cylinder()) return;
+        const double r = radius(i), tol = wall_tolerance(i);
         for (int k = 0; k < Dim - 1; ++k) {
+            const double L = s_.box.extent(k);
             const double x = st_.position[i][static_cast<std::size_t>(k)];
             if (x - r < -tol || x + r > L + tol)
                 fail(fmt::format("{}: {} = {} m is not between the side walls at 0 and {} m "
                                  "(radius {} m; {})",
                                  bead(i), k == 0 ? "x" : "y", num(x), num(L), num(r),
                                  tolerance_text()));
+        }
+    }
+
+    /// The curved wall of a vertical cylinder of radius R around the axis x = y = R (3D).
+    void cylinder_wall(std::size_t i) const {
+        if constexpr (Dim == 3) {
+            if (!s_.box.cylinder()) return;
+            const double R = s_.box.radius, r = radius(i);
+            const double dx = st_.position[i][0] - s_.box.axis(), dy = st_.position[i][1] - s_.box.axis();
+            const double rho = std::sqrt(dx * dx + dy * dy);
+            if (rho + r > R + wall_tolerance(i))
+                fail(fmt::format("{}: its distance {} m from the cylinder axis puts it outside "
+                                 "the curved wall (radius {} m, bead radius {} m; {})",
+                                 bead(i), num(rho), num(R), num(r), tolerance_text()));
+        } else {
+            (void)i;
         }
     }
 
@@ -139,7 +159,7 @@ template <int Dim> class Checker {
             const bool vertical = k == Dim - 1;
             const bool periodic = vertical ? s_.box.periodic_vertical() : s_.box.periodic_sides();
             if (!periodic) continue;
-            const double P = vertical ? s_.box.height : s_.box.width;
+            const double P = vertical ? s_.box.height : s_.box.extent(k);
             const double x = st_.position[i][static_cast<std::size_t>(k)];
             if (x < -P || x >= 2.0 * P)
                 fail(fmt::format("{}: {} = {} m is more than one period from the periodic cell "
@@ -161,7 +181,7 @@ template <int Dim> class Checker {
             const auto kk = static_cast<std::size_t>(k);
             const bool vertical = k == Dim - 1;
             periodic[kk] = vertical ? s_.box.periodic_vertical() : s_.box.periodic_sides();
-            period[kk] = vertical ? s_.box.height : s_.box.width;
+            period[kk] = vertical ? s_.box.height : s_.box.extent(k);
             if (periodic[kk])
                 cells[kk] = std::max<std::int64_t>(1, static_cast<std::int64_t>(period[kk] / a));
         }
