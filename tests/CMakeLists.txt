@@ -3,8 +3,14 @@ include(GoogleTest)
 
 # vibrobed_test(NAME LABEL SOURCES...): one GoogleTest executable, registered with ctest
 # under the label (unit | property | validation | regression | cli). Listed explicitly.
+# VIBROBED_BUILD_VALIDATION_TESTS=OFF leaves out the validation label (long physics runs;
+# the sanitizer build does, scripts/sanitize.sh).
 function(vibrobed_test name label)
+  if(label STREQUAL "validation" AND NOT VIBROBED_BUILD_VALIDATION_TESTS)
+    return()
+  endif()
   add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE vibrobed GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     VIBROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIBROBED_CLI="$<TARGET_FILE:vibrobed_cli>")
@@ -23,11 +29,15 @@ vibrobed_test(test_resting_height unit unit/test_resting_height.cpp)
 vibrobed_test(test_cylinder_wall unit unit/test_cylinder_wall.cpp)
 vibrobed_test(test_periodic_domain unit unit/test_periodic_domain.cpp)
 vibrobed_test(test_contact_laws unit unit/test_contact_laws.cpp)
+vibrobed_test(test_contact_input unit unit/test_contact_input.cpp)
 vibrobed_test(test_summary unit unit/test_summary.cpp)
+vibrobed_test(test_scenario_document unit unit/test_scenario_document.cpp)
 vibrobed_test(test_md_collision unit unit/test_md_collision.cpp)
 vibrobed_test(test_cell_list property property/test_cell_list.cpp)
 vibrobed_test(test_md_conservation property property/test_md_conservation.cpp)
 vibrobed_test(test_md_huge_speeds unit regression/test_md_huge_speeds.cpp)
+vibrobed_test(test_both_engines property property/test_both_engines.cpp)
+vibrobed_test(test_extreme_values property property/test_extreme_values.cpp)
 vibrobed_test(test_cli cli regression/test_cli.cpp)
 add_dependencies(test_cli vibrobed_cli)
 vibrobed_test(test_input_errors cli regression/test_input_errors.cpp)
@@ -43,13 +53,23 @@ endif()
 
 vibrobed_test(test_paper_bed validation validation/test_paper_bed.cpp)
 vibrobed_test(test_md_ed_agreement validation validation/test_md_ed_agreement.cpp)
+vibrobed_test(test_contact_benchmarks validation validation/test_contact_benchmarks.cpp)
+vibrobed_test(test_md_ed_friction validation validation/test_md_ed_friction.cpp)
 
 add_subdirectory(analysis)
 add_subdirectory(io)
 vibrobed_test(test_paper_cli validation regression/test_paper_cli.cpp)
-add_dependencies(test_paper_cli vibrobed_cli)
+if(TARGET test_paper_cli)
+  add_dependencies(test_paper_cli vibrobed_cli)
+endif()
 
 # The cluster path through a real single-node Slurm (skipped, status 77, without Slurm).
 add_test(NAME SlurmArray.MatchesLocalPool
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_array_test.sh $<TARGET_FILE:vibrobed_cli>)
 set_tests_properties(SlurmArray.MatchesLocalPool PROPERTIES LABELS cluster SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# find_package(vibrobed) against the install tree (tests/package/test_install.sh).
+add_test(NAME Package.ConsumerBuildsAgainstInstallTree
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_install.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(Package.ConsumerBuildsAgainstInstallTree PROPERTIES LABELS package TIMEOUT 600)

@@ -16,6 +16,7 @@
 #include "vibrobed/paper/figure_plot.hpp"
 #include "vibrobed/paper/paper_figures.hpp"
 #include "vibrobed/runner/run.hpp"
+#include "vibrobed/runner/run_output.hpp"
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -128,33 +129,6 @@ int cmd_check(const CommonArgs& a, bool json) {
     return 0;
 }
 
-/// A fresh directory for results that could not be written where asked: $TMPDIR, /tmp or
-/// the working directory. Empty if none can be made.
-std::string rescue_directory() {
-    std::vector<std::string> bases;
-    if (const char* t = std::getenv("TMPDIR"); t && *t) bases.emplace_back(t);
-    bases.emplace_back("/tmp");
-    bases.emplace_back(".");
-    for (const auto& b : bases) {
-        std::string templ = (fs::path(b) / "vibrobed-results-XXXXXX").string();
-        if (::mkdtemp(templ.data())) return templ;
-    }
-    return {};
-}
-
-/// Writes the files into dir (each atomically, summary.json last). Returns the first error
-/// ("" on success).
-std::string write_outputs(const std::string& dir,
-                          const std::vector<std::pair<std::string, std::string>>& files) {
-    try {
-        for (const auto& [name, content] : files)
-            write_file_atomic((fs::path(dir) / name).string(), content);
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return {};
-}
-
 /// "1.6e-04", or "n/a" for an unknown error.
 std::string error_text(const std::optional<double>& e) {
     return e ? fmt::format("{:.1e}", *e) : std::string("n/a");
@@ -162,76 +136,29 @@ std::string error_text(const std::optional<double>& e) {
 
 int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const RunConfig c = load(a);
-    const PreflightReport pre = preflight(c, default_limits(a.force));
+    preflight(c, default_limits(a.force));
     if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
-    const bool created = prepare_output_directory(out_dir);
-    const auto scenario_json = resolved_json(c);
-
-    std::unique_ptr<TrajectoryWriter<2>> trajectory;
-    RunResult r;
     Progress progress(!quiet && isatty(STDERR_FILENO));
+    RunCallbacks cb;
+    cb.progress = [&](double f) { progress.update(f); };
+    RunOutput where;
+    RunResult r;
     try {
-        check_output_directory(out_dir, pre.estimate.output_bytes);
-        if (c.output.snapshot_interval > 0)
-            trajectory = make_trajectory_writer<2>(c.output.trajectory, out_dir, trajectory_info(c));
-        RunCallbacks cb;
-        cb.progress = [&](double f) { progress.update(f); };
-        cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
-            if (trajectory) trajectory->write(s, cycle);
-        };
-        r = run_scenario(c, cb);
-        progress.finish();
+        r = run_into_directory(c, out_dir, cb, &where);
     } catch (...) {
-        // Nothing of a failed run is left behind: the directory was empty (or new) before
-        // the run, so whatever is in it now (a trajectory's temporaries) is the run's.
         progress.finish();
-        trajectory.reset();
-        std::error_code ec;
-        for (const auto& e : fs::directory_iterator(out_dir, ec)) fs::remove_all(e.path(), ec);
-        if (created) fs::remove(out_dir, ec);
         throw;
     }
-
-    // Every result is in memory until it is written; if out_dir fails, somewhere else.
-    std::vector<std::pair<std::string, std::string>> files;
-    files.emplace_back("profile.csv", profile_csv(r.measurement, scenario_json));
-    if (c.output.timeseries)
-        files.emplace_back("timeseries.csv", timeseries_csv(r.measurement, scenario_json));
-    {
-        const std::string header = comment_header(scenario_json);
-        std::vector<std::string> comments;
-        for (std::size_t b = 0, e; (e = header.find('\n', b)) != std::string::npos; b = e + 1)
-            comments.push_back(header.substr(b, e - b));
-        std::visit(
-            [&](const auto& snap) {
-                comments.push_back(
-                    fmt::format("# final state at t = {} s", number_text(snap.time)));
-                files.emplace_back("final.csv", write_state_csv(snap, comments));
-            },
-            r.final_state);
-    }
-    files.emplace_back("summary.json", summary_json(c, r).dump(2) + "\n");
-    std::string error;
-    bool trajectory_lost = false;
-    if (trajectory) try {
-            trajectory->commit();
-        } catch (const std::exception& e) {
-            error = e.what();
-            trajectory_lost = true;
-        }
-    if (error.empty()) error = write_outputs(out_dir, files);
-    if (!error.empty()) {
-        const std::string rescue = rescue_directory();
-        const std::string again =
-            rescue.empty() ? "no directory could be made" : write_outputs(rescue, files);
-        if (again.empty()) {
-            std::cerr << fmt::format("error: {}; the results were written to {} instead{}\n", error,
-                                     rescue, trajectory_lost ? " (the trajectory is lost)" : "");
+    progress.finish();
+    if (!where.error.empty()) {
+        if (!where.dir.empty()) {
+            std::cerr << fmt::format("error: {}; the results were written to {} instead{}\n",
+                                     where.error, where.dir,
+                                     where.trajectory_lost ? " (the trajectory is lost)" : "");
         } else {
-            std::cerr << fmt::format("error: {}, and elsewhere too ({}); summary.json follows on "
-                                     "standard output\n",
-                                     error, again);
-            std::cout << files.back().second;
+            std::cerr << fmt::format("error: {}; summary.json follows on standard output\n",
+                                     where.error);
+            std::cout << where.summary_json;
         }
         return 2;
     }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace vibrobed::test {
 
@@ -31,7 +32,9 @@ class CliTest : public ::testing::Test {
         std::string name = std::string(info->test_suite_name()) + "_" + info->name();
         for (char& c : name)
             if (c == '/') c = '_';
-        dir_ = std::filesystem::temp_directory_path() / ("vibrobed_" + name);
+        // One directory per process and test: other checkouts may run the suite at once.
+        dir_ = std::filesystem::temp_directory_path() /
+               ("vibrobed_" + std::to_string(::getpid()) + "_" + name);
         std::filesystem::remove_all(dir_);
         std::filesystem::create_directories(dir_);
     }

@@ -6,6 +6,7 @@
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
 #include "vibrobed/runner/preflight.hpp"
+#include "vibrobed/core/cancel.hpp"
 
 #include <cstddef>
 #include <functional>
@@ -27,6 +28,9 @@ struct SweepOptions {
     /// estimate is in its PlannedRun); force lifts it. The directory is checked for the
     /// space the runs will write (twice their output: run directories and store).
     ResourceLimits limits = default_limits();
+    /// When requested, the runs in progress stop (Cancelled) and no new run starts; runs
+    /// already committed stay. Not owned; may be null.
+    const CancelToken* cancel = nullptr;
 };
 
 /// Counts for the progress display, after every finished or failed run.
@@ -73,7 +77,8 @@ void prepare_sweep_directory(const std::string& out_dir);
 /// A run that throws (SimulationError, InputError) is recorded as failed (failures table,
 /// DIR/runs/<id>/error.txt) and the others continue. Each run is claimed (RunClaim) before
 /// it starts, so concurrent sweeps on one directory share the runs. Throws InputError
-/// before running anything if DIR is not writable or too full.
+/// before running anything if DIR is not writable or too full. Throws Cancelled, after
+/// every worker has stopped, when options.cancel was requested.
 SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& options,
                       const std::function<void(const SweepProgress&)>& progress = {});
 

@@ -67,12 +67,15 @@ struct EdOptions {
 inline std::vector<InputError> EdOptions::problems(const ContactSpec& contact, bool ed_run) const {
     std::vector<InputError> out;
     auto bad = [&](const char* key, double v, const char* rule) {
-        out.emplace_back(std::string("ed.") + key, fmt::format("{}", v), rule);
+        out.emplace_back(std::string("ed.") + key, number_text(v), rule);
     };
     if (!(tc_min_interval >= 0.0 && tc_min_interval < 1.0))
         bad("tc_min_interval", tc_min_interval, "must be in [0, 1) (fraction of t_c)");
-    if (!(max_events_per_bead_per_cycle >= 0.0 && !std::isnan(max_events_per_bead_per_cycle)))
-        bad("max_events_per_bead_per_cycle", max_events_per_bead_per_cycle, "must be >= 0 (0 = no limit)");
+    // (a limit below one event per bead and cycle stops every run at its first event)
+    if (!((max_events_per_bead_per_cycle >= 1.0 || max_events_per_bead_per_cycle == 0.0) &&
+          std::isfinite(max_events_per_bead_per_cycle)))
+        bad("max_events_per_bead_per_cycle", max_events_per_bead_per_cycle,
+            "must be 0 (no limit) or finite and >= 1");
     if (!(resting_speed >= 0.0 && std::isfinite(resting_speed)))
         bad("resting_speed", resting_speed, "must be >= 0 [m/s] and finite (0 = automatic)");
     if (!(grid_height >= 0.0 && std::isfinite(grid_height)))

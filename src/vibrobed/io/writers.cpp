@@ -2,6 +2,8 @@
 
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
+#include "vibrobed/io/profile_table.hpp"
+#include "vibrobed/io/state_csv.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -121,12 +123,10 @@ std::string profile_csv(const Measurement& m, const nlohmann::json& scenario) {
     out += fmt::format("# h_cm = {:.17g} m (phase zero); rho0 = 1/h_cm; outside_fraction = {:.6g}\n",
                        hcm, m.profile.outside_fraction());
     out += "h,rho,h_over_hcm,rho_over_rho0\n";
-    for (std::size_t k = 0; k < m.profile.bins(); ++k) {
-        const double h = m.profile.bin_centre(k);
-        const double rho = m.profile.density(k);
-        out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g}\n", h, rho, hcm > 0 ? h / hcm : 0.0,
-                           rho * hcm);
-    }
+    const ProfileTable t = profile_table(m);
+    for (std::size_t k = 0; k < t.size(); ++k)
+        out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g}\n", t.h[k], t.rho[k], t.h_over_hcm[k],
+                           t.rho_over_rho0[k]);
     return out;
 }
 
@@ -141,5 +141,19 @@ std::string timeseries_csv(const Measurement& m, const nlohmann::json& scenario)
                            r.collisions.plate, r.max_overlap);
     return out;
 }
+
+template <int Dim>
+std::string final_state_csv(const Snapshot<Dim>& snapshot, const nlohmann::json& scenario) {
+    const std::string header = comment_header(scenario);
+    std::vector<std::string> comments;
+    for (std::size_t b = 0, e; (e = header.find('\n', b)) != std::string::npos; b = e + 1)
+        comments.push_back(header.substr(b, e - b));
+    comments.push_back(fmt::format("# final state at t = {} s", number_text(snapshot.time)));
+    return write_state_csv(snapshot, comments);
+}
+
+template std::string final_state_csv<1>(const Snapshot<1>&, const nlohmann::json&);
+template std::string final_state_csv<2>(const Snapshot<2>&, const nlohmann::json&);
+template std::string final_state_csv<3>(const Snapshot<3>&, const nlohmann::json&);
 
 } // namespace vibrobed

@@ -4,6 +4,7 @@
 // (docs/reliability.md); every file starts with the program version, the seed and the
 // resolved scenario.
 #include "vibrobed/observe/sampler.hpp"
+#include "vibrobed/observe/snapshot.hpp"
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -39,5 +40,13 @@ std::string profile_csv(const Measurement& m, const nlohmann::json& scenario);
 
 /// timeseries.csv: one row per measurement cycle at phase zero.
 std::string timeseries_csv(const Measurement& m, const nlohmann::json& scenario);
+
+/// final.csv: the state at the end of a run in the state CSV format particles.initial reads
+/// (io/state_csv.hpp; 1D, 2D or 3D, spin columns when spins are tracked; shortest
+/// round-trip numbers, so it reads back bit for bit), after the comment lines of
+/// comment_header(scenario) and "# final state at t = T s", so that a run can start where
+/// another ended.
+template <int Dim>
+std::string final_state_csv(const Snapshot<Dim>& snapshot, const nlohmann::json& scenario);
 
 } // namespace vibrobed

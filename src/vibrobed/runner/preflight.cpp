@@ -218,6 +218,25 @@ void check_md(const RunConfig& c, double speed_bound) {
                                          listing(keys), num(v), num(x), x / d0));
         }
     }
+    // (4) The damping must be resolved by the explicit integrator: with the linear law
+    // epsilon = exp(-gamma t_c), so gamma t_MD = -ln(epsilon) t_MD/t_c; above 1 the damped
+    // step overshoots and the contact explodes (at t_MD = t_c/50 only epsilon < e^-50 does).
+    if (s.contact.model == NormalLaw::linear && tc > 0.0) {
+        for (const auto& [key, eps] : {std::pair{"contact.restitution", s.contact.restitution},
+                                       std::pair{"contact.wall_restitution",
+                                                 s.contact.wall_restitution}}) {
+            const double gdt = -std::log(eps) * dt / tc;
+            if (!(gdt <= 1.0))
+                throw InputError(key, num(eps),
+                                 fmt::format("gives the damping gamma = -ln(epsilon)/t_c = {} 1/s, "
+                                             "and gamma t_MD = {:.3g} > 1 with the time step {} s, "
+                                             "where the explicit integrator is unstable; give "
+                                             "epsilon >= exp(-t_c/t_MD) = {} or a shorter "
+                                             "md.timestep",
+                                             num(-std::log(eps) / tc), gdt, num(dt),
+                                             num(std::exp(-tc / dt))));
+        }
+    }
 }
 
 void check_ed(const RunConfig& c) {
@@ -390,7 +409,8 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work, double s
         const std::vector<Candidate> speeds = {
             {"drive.amplitude", s.drive.max_speed(), 0.0},
             {"particles.initial_speed", initial_speed_scale(c), 0.0},
-            {"ed.resting_speed", v_rest, 0.0},
+            // (automatic: 0.5 g t_c, so the contact time is what the user set)
+            {c.ed.resting_speed > 0.0 ? "ed.resting_speed" : "contact.contact_time", v_rest, 0.0},
             {"gravity.g", std::sqrt(s.gravity * d0), 0.0}};
         const Candidate* fastest = &speeds.front();
         for (const auto& v : speeds)

@@ -41,6 +41,8 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, RunResult
     auto on_progress = [&](double f) {
         if (cb.progress) cb.progress(f);
     };
+    // The engines check the token inside their loops too (whole steps or events).
+    if constexpr (requires { engine.set_cancel_token(cb.cancel); }) engine.set_cancel_token(cb.cancel);
     out.measurement = sample(engine, sampling_plan(c), on_frame, on_progress, cb.cancel);
     out.stats = engine.stats();
     out.final_state = engine.snapshot();

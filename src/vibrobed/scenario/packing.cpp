@@ -18,7 +18,7 @@ constexpr double kSqrt3Half = 0.86602540378443864676;
 /// Relative tolerance for lattice sites that touch a wall exactly (rounding only).
 constexpr double kTouch = 1e-12;
 
-std::string num(double v) { return fmt::format("{}", v); }
+std::string num(double v) { return number_text(v); }
 
 // ---------------------------------------------------------------------------------------
 // 1D and 2D close packing (2D: the builder of the paper's Eq. 14 bed, unchanged).
@@ -458,7 +458,7 @@ std::vector<Vec<Dim>> lattice_packing(const Scenario& s, std::size_t n, const Pa
         sd.dim = Dim;
         const std::size_t cap = lattice_capacity(sd, o);
         if (n > cap)
-            throw InputError("particles.count", fmt::format("{}", n),
+            throw InputError("particles.count", number_text(n),
                              fmt::format("more beads than fit in the box (at most {} in the "
                                          "close packing below the {} at {} m)",
                                          cap, s.box.has_lid() ? "lid" : "vertical period",
@@ -524,7 +524,7 @@ std::vector<Vec<Dim>> random_packing(const Scenario& s, const std::vector<double
         while (true) {
             if (++attempts > max_attempts)
                 throw InputError(
-                    "particles.count", fmt::format("{}", n),
+                    "particles.count", number_text(n),
                     fmt::format("random placement could not fit the beads in the region ({} m "
                                 "wide, {} m high); use fewer beads, a larger "
                                 "random_height_factor or initial = \"lattice\"",

@@ -47,9 +47,11 @@ std::vector<InputError> Scenario::problems() const {
         p.polydispersity < 1.0) {
         const double m_min = mass_of(min_diameter()), m_max = mass_of(max_diameter());
         if (!positive_normal(m_min) || !positive_normal(m_max)) {
-            const bool tiny = !(m_min > 0.0) || (std::isfinite(m_min) && !std::isnormal(m_min));
-            bad(tiny ? "particles.diameter" : "particles.density",
-                num(tiny ? p.diameter : p.density),
+            // Blame the diameter when its cube alone under- or overflows, else the density.
+            const double d3_min = std::pow(min_diameter(), 3.0), d3_max = std::pow(max_diameter(), 3.0);
+            const bool diameter_fault = !std::isnormal(d3_min) || !std::isfinite(d3_max);
+            bad(diameter_fault ? "particles.diameter" : "particles.density",
+                num(diameter_fault ? p.diameter : p.density),
                 fmt::format("gives a bead mass rho_s pi d^3/6 between {} and {} kg: it must be a "
                             "normal positive number",
                             num(m_min), num(m_max)));
@@ -120,6 +122,18 @@ std::vector<InputError> Scenario::problems() const {
     }
     const auto contact_list = contact_problems(contact);
     out.insert(out.end(), contact_list.begin(), contact_list.end());
+    // Derived: the linear law's K/m_red = (pi^2 + ln^2 epsilon)/t_c^2 (Eq. 9) must be an
+    // ordinary number for either engine (ED's TC model and the derived parameters use it).
+    if (contact_list.empty() && contact.model == NormalLaw::linear && contact.contact_time > 0.0) {
+        const double l = std::log(contact.restitution);
+        const double k = (std::numbers::pi * std::numbers::pi + l * l) /
+                         (contact.contact_time * contact.contact_time);
+        if (!std::isnormal(k))
+            bad("contact.contact_time", num(contact.contact_time),
+                fmt::format("gives K/m_red = (pi^2 + ln^2 epsilon)/t_c^2 = {} 1/s^2: it must be "
+                            "a normal positive number",
+                            num(k)));
+    }
     return out;
 }
 
