@@ -9,7 +9,9 @@
 #include "vibrobed/runner/preflight.hpp"
 #include "vibrobed/runner/run.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <gtest/gtest.h>
 #include <string>
 #include <vector>
@@ -131,5 +133,39 @@ INSTANTIATE_TEST_SUITE_P(EveryNumericKey, ExtremeValues, ::testing::ValuesIn(kKe
                                  if (ch == '.') ch = '_';
                              return n;
                          });
+
+} // namespace
+
+namespace {
+
+// Regression: the ED lattice lost its play when the initial state moved into preflight,
+// and a bed in a box commensurate with the lattice (L = 4 d0, rows of 3 beads) stopped at
+// t = 1e-18 s as "resting" (all its beads touching). ED gets gaps of order ed_lattice_play d0;
+// MD keeps the touching lattice.
+TEST(EdLattice, CommensurateBoxRunsFromTheLatticeWithItsPlay) {
+    std::string base = kBase;
+    base.replace(base.find("width = 4.5e-3"), 14, "width = 4.0e-3");
+    auto gaps = [](const ParticleState<2>& s) {
+        double g = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            g = std::min(g, s.position[i][1] - 0.5 * s.diameter[i]); // the plate at z = 0
+            for (std::size_t j = i + 1; j < s.size(); ++j) {
+                const double dx = s.position[i][0] - s.position[j][0];
+                const double dz = s.position[i][1] - s.position[j][1];
+                g = std::min(g, std::sqrt(dx * dx + dz * dz) -
+                                    0.5 * (s.diameter[i] + s.diameter[j]));
+            }
+        }
+        return g / 1e-3; // in d0
+    };
+    const RunConfig ed = parse_scenario(base, ".", {"engine=\"ed\""});
+    const RunConfig md = parse_scenario(base, ".", {"engine=\"md\""});
+    // (the bottom row stands p d0 / 2 above the plate)
+    EXPECT_GT(gaps(initial_state<2>(ed)), 0.4 * ed_lattice_play);
+    EXPECT_LT(std::abs(gaps(initial_state<2>(md))), 1e-12);
+    (void)preflight(ed);
+    const RunResult r = run_scenario(ed);
+    EXPECT_TRUE(std::isfinite(r.observables.delta_h));
+}
 
 } // namespace

@@ -497,7 +497,11 @@ template <int Dim> ParticleState<Dim> initial_state(const RunConfig& c) {
     } else if constexpr (Dim == 1) {
         throw InputError("dimension", "1", "no 1D packing builder yet: give a state CSV");
     } else {
-        st = build_initial_state<Dim>(c.scenario);
+        // The ED lattice is built with its play (touching beads of a lattice collide
+        // simultaneously at t = 0, scenario/packing.hpp), the MD lattice touching.
+        st = build_initial_state<Dim>(
+            c.scenario,
+            PackingOptions{.play = c.engine == EngineKind::ed ? ed_lattice_play : 0.0});
     }
     return st;
 }

@@ -75,7 +75,8 @@ void check_resources(const ResourceEstimate& estimate, const ResourceLimits& lim
 void check_memory(const ResourceEstimate& estimate, const ResourceLimits& limits);
 
 /// The initial state of a run in Dim dimensions: the state CSV (config.initial_file) or
-/// the packing, completed with masses and velocities. Does not validate it.
+/// the packing (the ED lattice with ed_lattice_play), completed with masses and velocities.
+/// Does not validate it.
 template <int Dim> ParticleState<Dim> initial_state(const RunConfig& config);
 
 /// Validates the initial state for the configuration's engine (scenario/state_validation):
