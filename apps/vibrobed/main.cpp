@@ -2,14 +2,18 @@
 // library. Exit status: 0 ok, 2 bad input (InputError, bad arguments), 3 physics breakdown
 // (SimulationError), 1 anything else.
 #include "analysis_commands.hpp"
+#include "cli_checks.hpp"
 #include "lammps_commands.hpp"
-#include "vibrobed/core/error.hpp"
-#include "vibrobed/core/version.hpp"
-#include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory.hpp"
-#include "vibrobed/io/writers.hpp"
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
+#include "vibrobed/core/error.hpp"
+#include "vibrobed/core/version.hpp"
+#include "vibrobed/io/output_check.hpp"
+#include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/state_csv.hpp"
+#include "vibrobed/io/text_file.hpp"
+#include "vibrobed/io/writers.hpp"
 #include "vibrobed/paper/figure_plot.hpp"
 #include "vibrobed/paper/paper_figures.hpp"
 #include "vibrobed/runner/run.hpp"
@@ -20,6 +24,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
@@ -39,6 +44,7 @@ struct CommonArgs {
     /// --threads (run only): run.threads, when given (the scenario reader checks it).
     std::int64_t threads = 0;
     bool threads_given = false;
+    bool force = false;
 };
 
 RunConfig load(const CommonArgs& a) {
@@ -94,24 +100,38 @@ std::string default_out_dir(const std::string& scenario, EngineKind engine) {
     }
 }
 
+nlohmann::json resources_json(const ResourceEstimate& e) {
+    nlohmann::json parts = nlohmann::json::object();
+    for (const auto& p : e.memory) parts[p.what] = p.amount;
+    return {{"memory_bytes", e.memory_bytes},
+            {"memory_parts_bytes", parts},
+            {"work", e.work},
+            {"work_unit", e.work_unit},
+            {"output_bytes", e.output_bytes}};
+}
+
 int cmd_check(const CommonArgs& a, bool json) {
     const RunConfig c = load(a);
-    preflight(c);
+    const PreflightReport pre = preflight(c, default_limits(a.force));
     const DerivedParameters d = derived_parameters(c);
     if (json) {
         nlohmann::json j;
         j["scenario"] = resolved_json(c);
         j["derived"] = d;
+        j["resources"] = resources_json(pre.estimate);
         std::cout << j.dump(2) << '\n';
         return 0;
     }
     std::cout << fmt::format("{}: valid ({} engine, N = {})\n", a.scenario, engine_name(c.engine),
-                             c.scenario.particles.count);
+                             pre.beads);
     for (const auto& row : derived_rows(d))
         std::cout << fmt::format("  {:<10} {:>11} {:<6} {} ({})\n", row.symbol,
                                  row.value ? format_quantity(*row.value, row.integer) : "n/a",
                                  std::string_view(row.unit) == "1" ? "" : row.unit, row.meaning,
                                  row.name);
+    std::cout << fmt::format("  {:<10} memory {}, {:.3g} {}, output {} (estimated)\n", "resources",
+                             byte_text(pre.estimate.memory_bytes), pre.estimate.work,
+                             pre.estimate.work_unit, byte_text(pre.estimate.output_bytes));
     return 0;
 }
 
@@ -122,14 +142,33 @@ std::string error_text(const std::optional<double>& e) {
 
 int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const RunConfig c = load(a);
-    preflight(c);
+    preflight(c, default_limits(a.force));
     if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
     if (c.engine == EngineKind::lammps) return run_on_lammps(c, out_dir);
     Progress progress(!quiet && isatty(STDERR_FILENO));
     RunCallbacks cb;
     cb.progress = [&](double f) { progress.update(f); };
-    const RunResult r = run_into_directory(c, out_dir, cb);
+    RunOutput where;
+    RunResult r;
+    try {
+        r = run_into_directory(c, out_dir, cb, &where);
+    } catch (...) {
+        progress.finish();
+        throw;
+    }
     progress.finish();
+    if (!where.error.empty()) {
+        if (!where.dir.empty()) {
+            std::cerr << fmt::format("error: {}; the results were written to {} instead{}\n",
+                                     where.error, where.dir,
+                                     where.trajectory_lost ? " (the trajectory is lost)" : "");
+        } else {
+            std::cerr << fmt::format("error: {}; summary.json follows on standard output\n",
+                                     where.error);
+            std::cout << where.summary_json;
+        }
+        return 2;
+    }
 
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << '\n';
     const Observables& o = r.observables;
@@ -160,6 +199,8 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
             paper_figure_names().end())
         throw InputError(fmt::format("paper {}: must be fig1, fig2, fig3, fig4, fig5 or all", figure));
     const std::string base_out = o.out_dir;
+    std::size_t unexpected = 0;
+    std::string first_unexpected;
     for (const auto& f : figs) {
         o.out_dir = base_out.empty() ? fmt::format("paper-{}{}", f, o.quick ? "-quick" : "")
                                      : (figs.size() > 1 ? (fs::path(base_out) / f).string() : base_out);
@@ -169,13 +210,30 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
         });
         progress.finish();
         for (const auto& line : r.summary) std::cout << line << '\n';
-        // A failed point is a physics breakdown the paper met too (x_max comparable to the
-        // radius at long t_c and high alpha): reported and left out of the figure.
+        // By design, a point whose run breaks down physically (beads pass through each
+        // other: x_max comparable to the radius at long t_c and high alpha, which the paper
+        // met too) is left out of the figure and its fits, and the output says so; any
+        // other failure is an error (exit 3, as `sweep`).
         for (const auto& fail : r.failures)
             std::cerr << "point left out (run failed): " << fail << '\n';
+        if (!r.failures.empty())
+            std::cout << fmt::format("{}: {} point(s) left out by design: their runs failed ({} a "
+                                     "physics breakdown; listed on stderr and as \"failures\" in "
+                                     "{}/{}-results.json)\n",
+                                     f, r.failures.size(),
+                                     r.unexpected_failures
+                                         ? fmt::format("{} not", r.unexpected_failures)
+                                         : std::string("each"),
+                                     o.out_dir, f);
+        if (r.unexpected_failures && first_unexpected.empty()) first_unexpected = r.failures.back();
+        unexpected += r.unexpected_failures;
         std::cout << fmt::format("{}: {}/{}.png, .svg; numbers in {}/{}-results.json\n", f,
                                  o.out_dir, f, o.out_dir, f);
     }
+    if (unexpected)
+        throw SimulationError(fmt::format("{} run(s) failed for another reason than a physics "
+                                          "breakdown (listed above; one: {}); rerun to retry them",
+                                          unexpected, first_unexpected));
     return 0;
 }
 
@@ -204,10 +262,9 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                             {"series", nlohmann::json::array()}};
     std::size_t n = 0;
     for (const char* engine : {"md", "ed", "lammps"}) {
-        const std::string cond =
-            fmt::format("engine = '{}'{}", engine, where.empty() ? "" : " AND (" + where + ")");
         std::vector<double> xs, ys;
-        for (const auto& row : store.select_numbers({x, y}, cond)) {
+        for (const auto& row : store.select_numbers({x, y}, where, {"--x", "--y"},
+                                                    fmt::format("engine = '{}'", engine))) {
             if (!row[0] || !row[1] || (!linear && (*row[0] <= 0 || *row[1] <= 0))) continue;
             xs.push_back(*row[0]);
             ys.push_back(*row[1]);
@@ -238,15 +295,22 @@ int main(int argc, char** argv) {
     std::string out_dir;
     bool quiet = false, json = false;
     auto add_common = [](CLI::App* sub, CommonArgs& a) {
-        sub->add_option("scenario", a.scenario, "scenario file (TOML)")->required();
+        sub->add_option("scenario", a.scenario, "scenario file (TOML)")
+            ->check(non_empty())
+            ->required();
         sub->add_option("--engine", a.engine, "override the scenario's engine")
             ->check(CLI::IsMember({"md", "ed", "lammps"}));
         sub->add_option("--set", a.sets, "override a key: key.path=value (TOML value)");
+        sub->add_flag("--force", a.force,
+                      "run although the estimated memory or work exceeds its limit "
+                      "(docs/reliability.md)");
     };
     auto* run = app.add_subcommand("run", "run one simulation and write its results");
     add_common(run, run_args);
-    run->add_option("--out", out_dir, "output directory (new or empty; default: a fresh "
-                                      "<scenario>-<engine>.out[.N])");
+    run->add_option("--out", out_dir,
+                    "output directory (new or empty; default: a fresh "
+                    "<scenario>-<engine>.out[.N])")
+        ->check(non_empty());
     run->add_flag("--quiet", quiet, "no progress line");
     auto* threads = run->add_option("--threads", run_args.threads,
                                     "threads of the run (run.threads; 0 = every core, the "
@@ -262,8 +326,10 @@ int main(int argc, char** argv) {
                                               "fit, draw PNG and SVG");
     paper->add_option("figure", paper_figure, "fig1, fig2, fig3, fig4, fig5 or all")->required();
     paper->add_flag("--quick", paper_options.quick, "fewer points and cycles (minutes)");
-    paper->add_option("--out", paper_options.out_dir,
-                      "output directory (default paper-FIG[-quick]; an existing one is resumed)");
+    paper
+        ->add_option("--out", paper_options.out_dir,
+                     "output directory (default paper-FIG[-quick]; an existing one is resumed)")
+        ->check(non_empty());
     paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)");
     paper->add_flag("--quiet", paper_quiet, "no progress line");
 
@@ -282,11 +348,16 @@ int main(int argc, char** argv) {
     std::string plot_dir, plot_x = "A0_omega", plot_y = "delta_h", plot_where, plot_out;
     bool plot_linear = false;
     auto* plot = app.add_subcommand("plot", "plot two stored observables of a sweep directory");
-    plot->add_option("dir", plot_dir, "sweep directory (with sweep.sqlite)")->required();
-    plot->add_option("--x", plot_x, "x: a store column or SQL expression (default A0_omega)");
-    plot->add_option("--y", plot_y, "y: a store column or SQL expression (default delta_h)");
+    plot->add_option("dir", plot_dir, "sweep directory (with sweep.sqlite)")
+        ->check(non_empty())
+        ->required();
+    plot->add_option("--x", plot_x, "x: a store column or SQL expression (default A0_omega)")
+        ->check(non_empty());
+    plot->add_option("--y", plot_y, "y: a store column or SQL expression (default delta_h)")
+        ->check(non_empty());
     plot->add_option("--where", plot_where, "SQL condition on the runs table");
-    plot->add_option("--out", plot_out, "output base name (default DIR/plot-Y-vs-X)");
+    plot->add_option("--out", plot_out, "output base name (default DIR/plot-Y-vs-X)")
+        ->check(non_empty());
     plot->add_flag("--linear", plot_linear, "linear axes (default log-log)");
 
     std::function<int()> analysis_action;

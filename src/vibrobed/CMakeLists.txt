@@ -12,7 +12,7 @@ add_library(vibrobed_observe INTERFACE)
 target_link_libraries(vibrobed_observe INTERFACE vibrobed_core)
 
 add_library(vibrobed_scenario STATIC scenario/scenario.cpp scenario/box.cpp scenario/packing.cpp
-            scenario/contact_spec.cpp scenario/initial_state.cpp)
+            scenario/contact_spec.cpp scenario/initial_state.cpp scenario/state_validation.cpp)
 target_link_libraries(vibrobed_scenario PUBLIC vibrobed_core PRIVATE fmt::fmt)
 vibrobed_warnings(vibrobed_scenario)
 
@@ -39,6 +39,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 add_library(vibrobed_io STATIC io/scenario_toml.cpp io/writers.cpp io/summary.cpp
+                               io/state_csv.cpp io/text_file.cpp io/output_check.cpp
                                io/trajectory.cpp io/trajectory_xyz.cpp io/trajectory_h5md.cpp
                                io/trajectory_vtk.cpp
                                io/scenario_document.cpp io/profile_table.cpp)
@@ -46,7 +47,7 @@ target_link_libraries(vibrobed_io PUBLIC vibrobed_scenario vibrobed_observe nloh
                                   PRIVATE tomlplusplus::tomlplusplus fmt::fmt PkgConfig::HDF5)
 vibrobed_warnings(vibrobed_io)
 
-add_library(vibrobed_runner STATIC runner/run.cpp runner/run_output.cpp)
+add_library(vibrobed_runner STATIC runner/run.cpp runner/preflight.cpp runner/run_output.cpp)
 target_link_libraries(vibrobed_runner PUBLIC vibrobed_io vibrobed_md PRIVATE fmt::fmt)
 if(TARGET vibrobed_ed)
   target_link_libraries(vibrobed_runner PUBLIC vibrobed_ed)

@@ -2,6 +2,9 @@
 # Included from tests/CMakeLists.txt with add_subdirectory(analysis) after find_package(GTest)
 # and include(GoogleTest).
 function(vibrobed_analysis_test name label)
+  if(label STREQUAL "validation" AND NOT VIBROBED_BUILD_VALIDATION_TESTS)
+    return()
+  endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE vibrobed_analysis vibrobed GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -13,6 +16,7 @@ endfunction()
 vibrobed_analysis_test(test_fit unit test_fit.cpp)
 vibrobed_analysis_test(test_sweep_spec unit test_sweep_spec.cpp)
 vibrobed_analysis_test(test_sweep_cli cli test_sweep_cli.cpp)
+vibrobed_analysis_test(test_sweep_hardening cli ../regression/test_sweep_hardening.cpp)
 vibrobed_analysis_test(test_sweep_values unit test_sweep_values.cpp)
 vibrobed_analysis_test(test_run_id_neutral_keys unit test_run_id_neutral_keys.cpp)
 # kill -9 at moments from fixed seeds, then rerun; reads the store with SQLite directly.

@@ -40,7 +40,11 @@ def test_result_arrays_and_files_match_the_cli(bed_file, tmp_path):
     assert np.sum(r.profile["rho"]) * (r.profile["h"][1] - r.profile["h"][0]) == pytest.approx(
         1.0 - expected["diagnostics"]["profile_outside_fraction"])
     # The final state is final.csv's, exactly.
-    final = np.loadtxt(tmp_path / "cli" / "final.csv", delimiter=",", skiprows=1)
+    # (the state CSV format: comment lines, a header naming the columns, one row per bead)
+    rows = [l for l in (tmp_path / "cli" / "final.csv").read_text().splitlines()
+            if l and not l.startswith("#")]
+    assert rows[0].split(",")[:5] == ["x", "z", "vx", "vz", "diameter"]
+    final = np.loadtxt(rows[1:], delimiter=",", ndmin=2)
     assert np.array_equal(r.final.positions, final[:, 0:2])
     assert np.array_equal(r.final.velocities, final[:, 2:4])
     assert np.array_equal(r.final.diameters, final[:, 4])

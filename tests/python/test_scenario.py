@@ -94,8 +94,6 @@ def test_every_bad_value_raises_scenario_error_with_the_key(tmp_path, key, value
     assert e.value is None or e.value in str(e)
 
 
-@pytest.mark.xfail(reason="the scenario parser raises structured InputErrors (key, value, rule) "
-                          "once the hardening work lands; until then .key is None", strict=False)
 @pytest.mark.parametrize("key,value,named", BAD)
 def test_every_bad_value_names_its_key(tmp_path, key, value, named):
     s = vibrobed.Scenario.from_toml(SMALL_BED)

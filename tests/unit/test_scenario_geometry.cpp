@@ -156,7 +156,7 @@ TEST(ScenarioGeometry, ValidationOfProgrammaticScenarios) {
     s.box.depth = 5e-3;
     s.contact = ContactSpec::linear(0.9, 0.95, 1e-5);
     ASSERT_FALSE(s.problems().empty());
-    EXPECT_NE(s.problems().front().find("box.depth"), std::string::npos);
+    EXPECT_NE(std::string(s.problems().front().what()).find("box.depth"), std::string::npos);
     s.dim = 3;
     EXPECT_TRUE(s.problems().empty());
     s.box.shape = BoxShape::cylinder;
@@ -164,7 +164,7 @@ TEST(ScenarioGeometry, ValidationOfProgrammaticScenarios) {
     s.box.width = s.box.depth = 0.0;
     s.box.radius = 0.3e-3;
     ASSERT_EQ(s.problems().size(), 1u);
-    EXPECT_NE(s.problems().front().find("box.radius"), std::string::npos);
+    EXPECT_NE(std::string(s.problems().front().what()).find("box.radius"), std::string::npos);
     s.box.radius = 3e-3;
     EXPECT_TRUE(s.problems().empty());
     s.dim = 1;
@@ -204,8 +204,11 @@ TEST(ScenarioGeometry, ResolvedJson3DAnd1DRoundTrip) {
         std::vector<std::string> sets{"dimension=" + j["dimension"].dump()};
         for (const auto& [table, body] : j.items()) {
             if (!body.is_object()) continue;
-            for (const auto& [k, v] : body.items())
+            for (const auto& [k, v] : body.items()) {
+                // An open top's resolved height is 0, a key the file may not give.
+                if (table == "box" && k == "height" && body["top"] == "open") continue;
                 sets.push_back(table + "." + k + "=" + v.dump());
+            }
         }
         const auto c2 = parse_scenario("", ".", sets);
         EXPECT_EQ(resolved_json(c2), j) << text;

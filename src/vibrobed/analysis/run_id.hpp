@@ -1,23 +1,14 @@
 #pragma once
 // Stable run identifiers: the same resolved scenario, engine and program version always give
 // the same id, so rerunning a sweep (or a shard of it) never repeats finished work.
+#include "vibrobed/core/hash.hpp"
+
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
 namespace vibrobed {
-
-/// 64-bit FNV-1a hash of bytes (offset basis 0xcbf29ce484222325, prime 0x100000001b3;
-/// Fowler, Noll & Vo, http://www.isthe.com/chongo/tech/comp/fnv/).
-[[nodiscard]] constexpr std::uint64_t fnv1a64(std::string_view bytes) {
-    std::uint64_t h = 0xcbf29ce484222325ULL;
-    for (const char c : bytes) {
-        h ^= static_cast<std::uint8_t>(c);
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
 
 /// A key of the resolved scenario that changes neither the physics nor any observable of
 /// the run (only which files are written, or how fast), and so is left out of the run id:
@@ -49,12 +40,17 @@ inline constexpr RunIdNeutralKey run_id_neutral_keys[] = {
 [[nodiscard]] nlohmann::json run_id_scenario(const nlohmann::json& resolved_scenario);
 
 /// The canonical text hashed for a run id: run_id_scenario(...) dumped as compact JSON
-/// (keys sorted, shortest round-trip numbers), then engine and version, one per line.
+/// (keys sorted, shortest round-trip numbers), then engine and version, one per line; then,
+/// only if the run reads input files, "inputs " and their digests as compact JSON
+/// (input_digests(): {"particles.initial": "fnv1a64:..."}), so that editing a file gives
+/// new ids while every scenario without one keeps its id.
 [[nodiscard]] std::string run_id_text(const nlohmann::json& resolved_scenario,
-                                      std::string_view engine, std::string_view version);
+                                      std::string_view engine, std::string_view version,
+                                      const nlohmann::json& inputs = nlohmann::json::object());
 
 /// Run id: fnv1a64(run_id_text(...)) as 16 lower-case hex digits.
 [[nodiscard]] std::string make_run_id(const nlohmann::json& resolved_scenario,
-                                      std::string_view engine, std::string_view version);
+                                      std::string_view engine, std::string_view version,
+                                      const nlohmann::json& inputs = nlohmann::json::object());
 
 } // namespace vibrobed

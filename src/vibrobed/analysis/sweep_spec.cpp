@@ -2,10 +2,11 @@
 
 #include "vibrobed/analysis/run_id.hpp"
 #include "vibrobed/core/error.hpp"
-#include "vibrobed/io/toml_render.hpp"
 #include "vibrobed/lammps/lammps_export.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/text_file.hpp"
+#include "vibrobed/io/toml_render.hpp"
 #include "vibrobed/runner/run.hpp"
 
 #include <algorithm>
@@ -111,6 +112,9 @@ std::vector<ParameterValue> range_values(const Context& ctx, const toml::table& 
     if (c->get() < 1)
         ctx.fail(line_of(*cn), fmt::format("{}: count = {}: must be >= 1 (an empty range)", what,
                                            c->get()));
+    if (c->get() > static_cast<std::int64_t>(max_range_count))
+        ctx.fail(line_of(*cn), fmt::format("{}: count = {}: at most {} values per range", what,
+                                           c->get(), max_range_count));
     try {
         return vibrobed::range_values(what, e[0], e[1], static_cast<std::size_t>(c->get()),
                                       is_log, integral);
@@ -213,11 +217,17 @@ ParameterValue parameter_bool(bool v) { return {v ? "true" : "false", nlohmann::
 
 std::vector<ParameterValue> range_values(const std::string& what, double first, double last,
                                          std::size_t count, bool is_log, bool integral) {
-    if (count < 1) throw InputError(fmt::format("{}: count = 0: must be >= 1 (an empty range)", what));
+    if (count < 1)
+        throw InputError(what + ".count", "0", "must be >= 1 (an empty range)");
+    if (count > max_range_count)
+        throw InputError(what + ".count", number_text(count),
+                         fmt::format("at most {} values per range", max_range_count));
     if (!std::isfinite(first) || !std::isfinite(last))
-        throw InputError(what + ": range ends must be finite");
+        throw InputError(what, fmt::format("[{}, {}]", number_text(first), number_text(last)),
+                         "range ends must be finite");
     if (is_log && !(first > 0.0 && last > 0.0))
-        throw InputError(fmt::format("{}: log = [{}, {}]: both ends must be > 0", what, first, last));
+        throw InputError(what, fmt::format("log = [{}, {}]", number_text(first), number_text(last)),
+                         "both ends must be > 0");
     std::vector<ParameterValue> out;
     std::set<std::int64_t> seen;
     for (std::size_t k = 0; k < count; ++k) {
@@ -231,9 +241,10 @@ std::vector<ParameterValue> range_values(const std::string& what, double first, 
         if (integral) {
             const auto r = static_cast<std::int64_t>(std::llround(v));
             if (!seen.insert(r).second)
-                throw InputError(fmt::format("{}: integer ends give repeated value {} with "
-                                             "count = {}; use fewer points",
-                                             what, r, count));
+                throw InputError(what + ".count", number_text(count),
+                                 fmt::format("integer ends give the repeated value {}; use "
+                                             "fewer points",
+                                             r));
             out.push_back(parameter_value(r));
         } else
             out.push_back(parameter_value(v));
@@ -343,11 +354,7 @@ SweepSpec parse_sweep(const std::string& text, const std::string& path) {
 }
 
 SweepSpec load_sweep_file(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(fmt::format("{}: cannot read the sweep file", path));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return parse_sweep(ss.str(), path);
+    return parse_sweep(read_text_file(path, "sweep file"), path);
 }
 
 std::vector<SweepPoint> expand_sweep(const SweepSpec& spec, EngineKind base_engine) {
@@ -393,30 +400,57 @@ std::vector<SweepPoint> expand_sweep(const SweepSpec& spec, EngineKind base_engi
     return points;
 }
 
+double sweep_point_count(const SweepSpec& spec) {
+    double combos = 1.0;
+    if (spec.zip && !spec.vary.empty())
+        combos = static_cast<double>(spec.vary.front().values.size());
+    else
+        for (const auto& a : spec.vary) combos *= static_cast<double>(a.values.size());
+    return static_cast<double>(std::max<std::size_t>(1, spec.engines.size())) * combos;
+}
+
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
+    return plan_sweep(spec, default_limits());
+}
+
+std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& limits) {
+    // The size of the plan, before it is expanded: a product of long axes must not fill the
+    // memory.
+    const double points = sweep_point_count(spec);
+    if (!limits.force && limits.memory_bytes &&
+        points * planned_point_bytes > *limits.memory_bytes) {
+        std::string axes;
+        for (const auto& a : spec.vary)
+            axes += fmt::format("{}[vary] {} ({} values, line {})", axes.empty() ? "" : " x ",
+                                a.key, a.values.size(), a.line);
+        throw InputError(fmt::format("{}: {:.3g} points ({}{}) need about {} of memory to plan, "
+                                     "more than the {} {}; split the sweep, or give --force",
+                                     spec.path, points, axes,
+                                     spec.engines.size() > 1 ? " x engines" : "",
+                                     byte_text(points * planned_point_bytes),
+                                     byte_text(*limits.memory_bytes), limits.memory_source));
+    }
     // Which sweep-file line a scenario error belongs to: its message starts with the key.
     std::map<std::string, std::pair<std::string, std::size_t>> lines;
     for (const auto& s : spec.set) lines[s.key] = {"set", s.line};
     for (const auto& a : spec.vary) lines[a.key] = {"vary", a.line};
-    auto attribute = [&](const std::string& msg, const std::string& where) -> InputError {
-        std::string head = msg.substr(0, msg.find_first_of(" :="));
-        if (head == "--set") {
-            const auto rest = msg.substr(6);
-            head = rest.substr(0, rest.find_first_of(" :="));
-        }
-        // The longest sweep key that is the message's key or a prefix table of it.
+    auto attribute = [&](const InputError& e, const std::string& where) -> InputError {
+        // The scenario key the error names; a --set syntax error names none.
+        const std::string head = e.key().value_or("");
+        // The longest sweep key that is the error's key or a prefix table of it.
         const std::pair<std::string, std::size_t>* best = nullptr;
         std::string best_key;
         for (const auto& [k, v] : lines)
-            if ((head == k || head.rfind(k + ".", 0) == 0 || k.rfind(head + ".", 0) == 0) &&
+            if (!head.empty() &&
+                (head == k || head.rfind(k + ".", 0) == 0 || k.rfind(head + ".", 0) == 0) &&
                 k.size() > best_key.size()) {
                 best = &v;
                 best_key = k;
             }
         if (best)
-            return InputError(fmt::format("{} line {}: [{}] {}: {}", spec.path, best->second,
-                                          best->first, best_key, msg));
-        return InputError(fmt::format("{}: {}: {}", spec.path, where, msg));
+            return e.at(
+                fmt::format("{} line {}: [{}] {}", spec.path, best->second, best->first, best_key));
+        return e.at(fmt::format("{}: {}", spec.path, where));
     };
 
     std::vector<std::string> set_overrides;
@@ -429,7 +463,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
     try {
         base_engine = load_base(set_overrides).engine;
     } catch (const InputError& e) {
-        throw attribute(e.what(), "base scenario \"" + spec.base + "\" with [set]");
+        throw attribute(e, "base scenario \"" + spec.base + "\" with [set]");
     }
     std::vector<PlannedRun> plan;
     std::set<std::string> ids;
@@ -437,13 +471,14 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
         PlannedRun r;
         try {
             r.config = load_base(p.overrides);
-            preflight(r.config);
+            r.estimate = preflight(r.config, limits).estimate;
             if (r.config.engine == EngineKind::lammps) check_lammps_export(r.config);
         } catch (const InputError& e) {
-            throw attribute(e.what(), fmt::format("point {} ({})", p.index, describe_point(p)));
+            throw attribute(e, fmt::format("point {} ({})", p.index, describe_point(p)));
         }
         r.scenario = resolved_json(r.config);
-        r.run_id = make_run_id(r.scenario, engine_name(p.engine), version);
+        r.inputs = input_digests(r.config);
+        r.run_id = make_run_id(r.scenario, engine_name(p.engine), version, r.inputs);
         r.point = std::move(p);
         if (ids.insert(r.run_id).second) plan.push_back(std::move(r));
     }

@@ -4,11 +4,13 @@
 #include "vibrobed/core/engine_kind.hpp"
 #include "vibrobed/ed/ed_options.hpp"
 #include "vibrobed/lammps/lammps_options.hpp"
+#include "vibrobed/io/state_csv.hpp"
 #include "vibrobed/md/md_options.hpp"
 #include "vibrobed/scenario/scenario.hpp"
 
 #include <cstddef>
 #include <optional>
+#include <memory>
 #include <string>
 
 namespace vibrobed {
@@ -57,6 +59,9 @@ struct RunConfig {
     LammpsOptions lammps;
     RunSpec run;
     OutputSpec output;
+    /// The state CSV of particles.initial, read once when the scenario is parsed (so the
+    /// run uses exactly the bytes whose digest is in its run id); null for packings.
+    std::shared_ptr<const StateFile> initial_file;
 
     /// Cycle period T [s]: 1/f, or run.cycle_period without a drive frequency.
     [[nodiscard]] double period() const {

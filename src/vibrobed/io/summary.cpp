@@ -276,6 +276,7 @@ void to_json(json& j, const Summary& s) {
     j["engine"] = engine_name(s.engine);
     j["version"] = s.version;
     j["scenario"] = s.scenario;
+    if (!s.inputs.empty()) j["inputs"] = s.inputs;
     j["derived"] = s.derived;
     j["diagnostics"] = s.diagnostics;
     j["warnings"] = s.warnings;
@@ -291,6 +292,8 @@ void from_json(const json& j, Summary& s) {
     s.engine = *engine;
     s.version = f.string("version");
     s.scenario = f.object("scenario");
+    const auto in = j.find("inputs");
+    s.inputs = in != j.end() && in->is_object() ? *in : json::object();
     s.derived = f.object("derived").get<DerivedParameters>();
     s.diagnostics = f.object("diagnostics").get<Diagnostics>();
     s.diagnostics.engine = s.engine;

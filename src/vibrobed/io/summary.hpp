@@ -23,6 +23,9 @@ struct Summary {
     std::string version;
     /// "scenario": the resolved scenario (io/scenario_toml.hpp resolved_json).
     nlohmann::json scenario = nlohmann::json::object();
+    /// "inputs", only for runs that read a file besides the scenario: the digests of those
+    /// files (io/scenario_toml.hpp input_digests), part of the run's identity.
+    nlohmann::json inputs = nlohmann::json::object();
     /// "derived".
     DerivedParameters derived;
     /// "diagnostics".

@@ -8,6 +8,7 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
 #include "vibrobed/io/scenario_document.hpp"
+#include "vibrobed/io/state_csv.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/paper/figure_plot.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
@@ -153,6 +154,8 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
         if (progress) progress(total - p.to_run + p.finished + p.failed, total);
     });
     result.failures = report.failures;
+    for (const auto& kind : report.failure_kinds)
+        result.unexpected_failures += kind != "simulation";
     ResultsStore store(store_path_for(o.out_dir), ResultsStore::Mode::read_only);
     std::vector<SeriesRuns> out;
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -631,7 +634,7 @@ PaperResult fig1(const PaperOptions& o, const std::function<void(std::size_t, st
                                                alpha, final_csv.string()));
             continue;
         }
-        Panel p{alpha, read_initial_csv(final_csv.string(), Scenario{}), &r};
+        Panel p{alpha, state_of<2>(read_state_csv(final_csv.string(), 2, "final.csv")), &r};
         for (std::size_t i = 0; i < p.state.size(); ++i)
             top = std::max(top, p.state.position[i].z() + 0.5 * p.state.diameter[i]);
         panels.push_back(std::move(p));
@@ -729,9 +732,8 @@ PaperResult run_paper_figure(const std::string& figure, const PaperOptions& o,
                              R"(($\alpha$ = 10))", o,
                              progress);
     else
-        throw InputError(fmt::format("paper figure \"{}\": must be one of fig1, fig2, fig3, fig4, "
-                                     "fig5",
-                                     figure));
+        throw InputError(
+            fmt::format("paper {}: must be one of fig1, fig2, fig3, fig4, fig5", figure));
     res.results["figure"] = figure;
     res.results["quick"] = o.quick;
     res.results["failures"] = res.failures;

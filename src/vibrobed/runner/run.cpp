@@ -34,14 +34,10 @@ double sample_interval(const RunConfig& c) {
     return c.period() / static_cast<double>(c.run.samples_per_cycle);
 }
 
-/// The engine's packing options: the ED lattice is built with its play (touching beads of
-/// an elastic lattice would collide simultaneously at t = 0), the MD lattice touching.
-PackingOptions packing_options_of(const RunConfig& c) {
-    return PackingOptions{.play = c.engine == EngineKind::ed ? ed_lattice_play : 0.0};
-}
-
+/// The initial state of a run (runner/preflight.hpp: the state CSV read with the scenario,
+/// or the packing, the ED lattice with its play).
 template <int D> ParticleState<D> initial_state_of(const RunConfig& c) {
-    return build_initial_state<D>(c.scenario, packing_options_of(c));
+    return initial_state<D>(c);
 }
 
 /// The bound of md_speed_bound, which only the Hertz time step needs (the linear law's
@@ -259,11 +255,6 @@ template ParticleState<1> run_initial_state<1>(const RunConfig&);
 template ParticleState<2> run_initial_state<2>(const RunConfig&);
 template ParticleState<3> run_initial_state<3>(const RunConfig&);
 
-void preflight(const RunConfig& c) {
-    c.scenario.validate();
-    in_dimension(c, [&](auto d) { (void)initial_state_of<decltype(d)::value>(c); });
-}
-
 namespace {
 
 /// run_scenario in D dimensions.
@@ -273,9 +264,11 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
         throw InputError("engine", "\"lammps\"",
                          "LAMMPS runs go through vibrobed_lammps (run_lammps in "
                          "lammps/lammps_run.hpp; the CLI and sweeps call it), not run_scenario");
+    const auto init = initial_state_of<D>(c);
+    validate_initial_state<D>(c, init);
+    check_engine_parameters(c, initial_speed_bound(init, c.scenario.gravity));
     RunResult out;
     out.derived = derived_parameters(c);
-    const auto init = initial_state_of<D>(c);
     std::optional<std::uint64_t> events;
     if (c.engine == EngineKind::md) {
         const MdOptions o = resolved_md_options(c);
@@ -292,7 +285,7 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
         run_engine(engine, c, cb, out);
         events = engine.events();
 #else
-        throw InputError("engine = \"ed\": this build has no event-driven engine");
+        throw InputError("engine", "\"ed\"", "this build has no event-driven engine");
 #endif
     }
     out.wall_seconds =
@@ -335,6 +328,7 @@ Summary make_summary(const RunConfig& c, const RunResult& r) {
     s.engine = c.engine;
     s.version = version;
     s.scenario = resolved_json(c);
+    s.inputs = input_digests(c);
     s.derived = r.derived;
     s.diagnostics = r.diagnostics;
     s.warnings = r.warnings;

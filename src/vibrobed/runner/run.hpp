@@ -9,6 +9,7 @@
 #include "vibrobed/observe/observables.hpp"
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/observe/snapshot.hpp"
+#include "vibrobed/runner/preflight.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
 
 #include <functional>
@@ -52,10 +53,6 @@ struct RunResult {
     std::optional<double> events_per_wall_second;
 };
 
-/// Everything that can fail before a run starts (validation, building the initial state:
-/// beads that do not fit, unreadable CSV). Throws InputError.
-void preflight(const RunConfig& config);
-
 /// The measurement protocol of a configuration: period, cycles, samples per cycle, profile
 /// bins and range (what run_scenario hands to sample()).
 SamplingPlan sampling_plan(const RunConfig& config);
@@ -82,12 +79,15 @@ Summary make_summary(const RunConfig& config, const RunResult& result);
 nlohmann::json summary_json(const RunConfig& config, const RunResult& result);
 
 /// The initial state a run of this configuration starts from, in D = scenario.dim
-/// dimensions (lattice with the engine's packing options, random or CSV). For code that
-/// builds an engine itself (the Python binding) and must start where run_scenario does.
+/// dimensions (runner/preflight.hpp's initial_state: the state CSV or the packing with the
+/// engine's options). For code that builds an engine itself (the Python binding) and must
+/// start where run_scenario does.
 template <int D> ParticleState<D> run_initial_state(const RunConfig& config);
 
-/// Runs one simulation. Throws InputError for configurations the engine cannot run,
-/// SimulationError for a physics breakdown and Cancelled when callbacks.cancel is set.
+/// Runs one simulation. Throws InputError for configurations the engine cannot run (it
+/// checks the scenario, the engine's parameters and the initial state as preflight does,
+/// but not the resource limits: callers check those with preflight), SimulationError for a
+/// physics breakdown and Cancelled when callbacks.cancel is set.
 RunResult run_scenario(const RunConfig& config, const RunCallbacks& callbacks = {});
 
 } // namespace vibrobed

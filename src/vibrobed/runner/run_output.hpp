@@ -7,12 +7,32 @@
 
 namespace vibrobed {
 
-/// Runs a configuration into a new (or empty) directory: refuses an existing non-empty one
-/// with InputError before running, writes the trajectory while running (with
-/// output.snapshot_interval, in the format output.trajectory), then profile.csv, timeseries.csv (output.timeseries),
-/// final.csv and, last, summary.json, each atomically. callbacks.frame, if set, is called
-/// too.
+/// Where the files of a run went (run_into_directory).
+struct RunOutput {
+    /// The directory that holds the files: the one asked for, or a rescue directory
+    /// ($TMPDIR, /tmp or the working directory) when writing there failed; empty when no
+    /// directory could take them.
+    std::string dir;
+    /// Empty when the files are in the directory asked for; else why writing there failed.
+    std::string error;
+    /// The trajectory could not be committed (it is not in dir).
+    bool trajectory_lost = false;
+    /// summary.json's text (to print when no directory could take the files).
+    std::string summary_json;
+};
+
+/// Runs a configuration into a new (or empty) directory. Before running: refuses an
+/// existing non-empty directory, and one that is not writable or has less free space than
+/// the run's estimated output (docs/reliability.md), with InputError. While running: the
+/// trajectory (output.snapshot_interval, in the format output.trajectory). Then
+/// profile.csv, timeseries.csv (output.timeseries), final.csv (io/state_csv.hpp format)
+/// and, last, summary.json, each atomically. callbacks.frame, if set, is called too.
+///
+/// A run that throws leaves nothing behind (the directory's contents are removed, and the
+/// directory itself if it was created). Results are kept in memory until written: when
+/// writing into dir fails they go to a rescue directory and `where` says so; without
+/// `where` that is a std::runtime_error naming both.
 RunResult run_into_directory(const RunConfig& config, const std::string& dir,
-                             const RunCallbacks& callbacks = {});
+                             const RunCallbacks& callbacks = {}, RunOutput* where = nullptr);
 
 } // namespace vibrobed

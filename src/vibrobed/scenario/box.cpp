@@ -6,7 +6,7 @@
 namespace vibrobed {
 namespace {
 
-std::string num(double v) { return fmt::format("{}", v); }
+std::string num(double v) { return number_text(v); }
 
 const char* top_name(TopBoundary t) {
     return t == TopBoundary::open   ? "\"open\""
@@ -20,7 +20,7 @@ void check_length(std::vector<InputError>& out, const char* key, double v, doubl
         out.emplace_back(key, num(v), "must be > 0 [m]");
     else if (dmax > 0.0 && v < dmax)
         out.emplace_back(key, num(v),
-                         fmt::format("must be at least one bead diameter ({} m)", dmax));
+                         fmt::format("must be at least one bead diameter (d_max = {} m from particles.diameter)", dmax));
 }
 
 } // namespace
@@ -87,7 +87,7 @@ std::vector<InputError> box_problems(const Box& b, int dim, double dmax) {
                              "must be > 0 [m] when the top is not open");
         else if (dmax > 0.0 && b.height < dmax)
             out.emplace_back("box.height", num(b.height),
-                             fmt::format("must be at least one bead diameter ({} m)", dmax));
+                             fmt::format("must be at least one bead diameter (d_max = {} m from particles.diameter)", dmax));
     } else if (b.height != 0.0) {
         out.emplace_back("box.height", num(b.height),
                          "not allowed with an open top (top = \"open\")");
