@@ -70,8 +70,8 @@ RunRecord execute(const PlannedRun& p, const std::string& out_dir, const CancelT
         r.profile_csv = profile_csv(run.result.measurement, p.scenario);
         if (p.config.output.timeseries)
             r.timeseries_csv = timeseries_csv(run.result.measurement, p.scenario);
-        if (const auto* s2 = std::get_if<Snapshot<2>>(&run.result.final_state))
-            r.final_csv = final_state_csv(*s2);
+        r.final_csv = std::visit([&](const auto& s) { return final_state_csv(s, p.scenario); },
+                                 run.result.final_state);
         return r;
     }
     RunCallbacks callbacks;
