@@ -488,9 +488,10 @@ void write_lammps_results(const LammpsImport& run, const std::string& out_dir) {
     if (run.config.output.timeseries)
         write_file_atomic((d / "timeseries.csv").string(),
                           timeseries_csv(run.result.measurement, run.scenario));
-    // final.csv as `vibrobed run` writes it (2D, the state CSV's dimension today).
-    if (const auto* final2 = std::get_if<Snapshot<2>>(&run.result.final_state))
-        write_file_atomic((d / "final.csv").string(), final_state_csv(*final2));
+    // final.csv as `vibrobed run` writes it (the state CSV, in the run's dimension).
+    write_file_atomic((d / "final.csv").string(),
+                      std::visit([&](const auto& s) { return final_state_csv(s, run.scenario); },
+                                 run.result.final_state));
     write_file_atomic((d / "summary.json").string(),
                       summary_to_json(lammps_summary(run)).dump(2) + "\n");
 }
