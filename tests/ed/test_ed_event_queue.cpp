@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -66,6 +67,12 @@ TEST(EventQueue, MatchesSortedVectorUnderRandomUpdates) {
             ASSERT_EQ(q.time(i), keys[i]);
         }
     }
+}
+
+TEST(EventQueue, EventsDoNotStraddleCacheLines) {
+    static_assert(sizeof(Event) == 32 && alignof(Event) == 32);
+    std::vector<Event> v(5);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % 32, 0u);
 }
 
 } // namespace

@@ -11,6 +11,8 @@
 #include <fmt/format.h>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
+#include <type_traits>
 
 namespace vibrobed {
 
@@ -448,7 +450,7 @@ template <int Dim>
 template <bool Shifted>
 [[gnu::always_inline]] inline void
 EdEngine<Dim>::scan_cell(std::int32_t i, double t, const Vec<Dim>& ri, const Vec<Dim>& vi,
-                         std::int32_t cell, const Vec<Dim>& shift, const LastPartner& last,
+                         std::int32_t first, const Vec<Dim>& shift, const LastPartner& last,
                          double& best_time, std::int32_t& best_j,
                          std::uint64_t& best_stamp) const {
     const Bead* const bead = state_.beads.data();
@@ -456,7 +458,7 @@ EdEngine<Dim>::scan_cell(std::int32_t i, double t, const Vec<Dim>& ri, const Vec
     const std::int32_t last_j = last.j;
     const std::uint64_t last_stamp = last.stamp;
     const double g = params_.g;
-    for (std::int32_t j = state_.head[cell]; j != -1;) {
+    for (std::int32_t j = first; j != -1;) {
         const Bead& bj = bead[j];
         // Skip j if it is i's last collision partner and neither has changed course
         // since: their relative motion is uniform and they separate, so they cannot
@@ -505,21 +507,28 @@ void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri
     constexpr Vec<Dim> no_shift{};
     const LastPartner last{state_.last_partner[i], state_.last_partner_stamp[i]};
     if (interior) {
-        if (axis < 0) {
-            for (const std::int32_t d : p.neighbour_delta)
-                scan_cell<false>(i, t, ri, vi, flat_i + d, no_shift, last, best_time, best_j,
-                                 best_stamp);
-        } else {
-            for (const std::int32_t d : p.slab_delta[2 * axis + (dir > 0 ? 1 : 0)])
-                scan_cell<false>(i, t, ri, vi, flat_i + d, no_shift, last, best_time, best_j,
-                                 best_stamp);
-        }
+        // The first bead of every neighbour cell is looked up and its cache line requested
+        // before any is read, so the memory latencies of the cells overlap instead of
+        // adding up (the cell lists are short: most hold zero or one bead).
+        const std::int32_t* const head = state_.head.data();
+        const Bead* const bead = state_.beads.data();
+        auto scan_all = [&](const auto& deltas) {
+            std::array<std::int32_t, std::tuple_size_v<std::decay_t<decltype(deltas)>>> first;
+            for (std::size_t m = 0; m < first.size(); ++m) {
+                first[m] = head[flat_i + deltas[m]];
+                if (first[m] >= 0) __builtin_prefetch(&bead[first[m]]);
+            }
+            for (const std::int32_t f : first)
+                scan_cell<false>(i, t, ri, vi, f, no_shift, last, best_time, best_j, best_stamp);
+        };
+        if (axis < 0) scan_all(p.neighbour_delta);
+        else scan_all(p.slab_delta[2 * axis + (dir > 0 ? 1 : 0)]);
     } else {
         p.domain.for_each_neighbour_cell(
             c, p.grid.count,
             [&](const std::array<int, Dim>& nc, const Vec<Dim>& shift) {
-                scan_cell<true>(i, t, ri, vi, p.grid.flat(nc), shift, last, best_time, best_j,
-                                best_stamp);
+                scan_cell<true>(i, t, ri, vi, state_.head[p.grid.flat(nc)], shift, last,
+                                best_time, best_j, best_stamp);
             },
             axis, dir);
     }
@@ -779,7 +788,7 @@ template <int Dim> void EdEngine<Dim>::advance_to(double t) {
     while (true) {
         if (none == 0) break;
         const std::size_t top = queue_.top();
-        const double te = queue_.time(top);
+        const double te = queue_.top_time(); // = queue_.time(top), from the root's copy
         if (!(te <= t)) break;
         if (++done > limit)
             throw SimulationError(fmt::format(

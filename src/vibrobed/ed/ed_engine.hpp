@@ -48,8 +48,9 @@ struct EdCollisionRules {
 };
 EdCollisionRules ed_collision_rules(const Scenario& scenario, const EdOptions& options);
 
-/// One bead's hot state, one cache line in 2D.
-template <int Dim> struct EdBead {
+/// One bead's hot state: 64 bytes in 2D, aligned to one cache line (a pair prediction
+/// reads all of it).
+template <int Dim> struct alignas(Dim == 2 ? 64 : alignof(double)) EdBead {
     Vec<Dim> pos;              ///< position at local time t [m]
     Vec<Dim> vel;              ///< velocity at local time t [m/s]
     double t = 0.0;            ///< local time [s]
@@ -58,6 +59,8 @@ template <int Dim> struct EdBead {
     std::int32_t next = -1;    ///< cell list links
     std::int32_t prev = -1;
 };
+
+static_assert(sizeof(EdBead<2>) == 64, "a 2D bead is one cache line");
 
 /// Event counters of the ED engine.
 struct EdCounters {
@@ -212,11 +215,12 @@ template <int Dim> class EdEngine {
         std::int32_t j;
         std::uint64_t stamp;
     };
-    /// Scans the beads of flat cell `cell` (image shift `shift` [m]) for pair events of
-    /// bead i, keeping the earliest in (best_time, best_j, best_stamp).
+    /// Scans the beads of a cell's list, starting with bead `first` (-1: empty; image shift
+    /// `shift` [m]), for pair events of bead i, keeping the earliest in (best_time, best_j,
+    /// best_stamp).
     template <bool Shifted>
     void scan_cell(std::int32_t i, double t, const Vec<Dim>& ri, const Vec<Dim>& vi,
-                   std::int32_t cell, const Vec<Dim>& shift, const LastPartner& last,
+                   std::int32_t first, const Vec<Dim>& shift, const LastPartner& last,
                    double& best_time, std::int32_t& best_j, std::uint64_t& best_stamp) const;
 
     EdParams<Dim> params_;

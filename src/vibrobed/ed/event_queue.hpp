@@ -8,15 +8,17 @@
 // four children (time and index), the root the bead with the earliest event. Changing a key
 // recomputes the nodes above the leaf (at most log4(N), fewer when the winner stops
 // changing); reading the minimum is O(1). There are no data-dependent swaps as in a
-// binary heap, and the four children of a node are adjacent in memory (64 bytes); four
-// children halve the levels of the binary tree for fewer instructions per update
-// (measurements in docs/ed.md).
+// binary heap, and the four children of a node are adjacent in memory and share one 64-byte
+// cache line (the storage is 64-byte aligned and shifted by three nodes); four children
+// halve the levels of the binary tree for fewer instructions per update (measurements in
+// docs/ed.md).
 // Ties are broken towards the smaller bead index, so the order is deterministic.
 #include "vibrobed/core/assert.hpp"
 
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <vector>
 
 namespace vibrobed::ed {
@@ -32,10 +34,26 @@ enum class EventKind : std::uint8_t {
     None,    ///< nothing will ever happen
 };
 
+/// Allocator of storage aligned to `Align` bytes (cache lines).
+template <class T, std::size_t Align> struct AlignedAllocator {
+    using value_type = T;
+    template <class U> struct rebind {
+        using other = AlignedAllocator<U, Align>;
+    };
+    AlignedAllocator() = default;
+    template <class U> AlignedAllocator(const AlignedAllocator<U, Align>&) noexcept {}
+    T* allocate(std::size_t n) {
+        return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{Align}));
+    }
+    void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{Align}); }
+    friend bool operator==(const AlignedAllocator&, const AlignedAllocator&) { return true; }
+};
+
 /// One predicted event of bead i. stamp_j is bead j's collision counter when the event was
 /// predicted; the event is stale (bead j has changed course since) when they differ. Bead
 /// i's own stamp is not needed: a bead's entry is replaced whenever its course changes.
-struct Event {
+/// 32 bytes, aligned so that no event straddles two cache lines.
+struct alignas(32) Event {
     double time = std::numeric_limits<double>::infinity(); ///< event time [s]
     EventKind kind = EventKind::None;
     std::int32_t i = -1;
@@ -55,38 +73,40 @@ class EventQueue {
         std::size_t leaves = 1;
         while (leaves < n) leaves *= 4;
         // Node p's children are 4p+1 .. 4p+4 (root 0); the leaves are the last level.
+        // Node p is stored at tree_[p + kShift], so the children of p start at
+        // tree_[4 (p + 1)], a multiple of four nodes (64 bytes) from the aligned start.
         first_leaf_ = (leaves - 1) / 3;
         // Unused leaves hold the sentinel index n with key +infinity.
-        tree_.assign(first_leaf_ + leaves, Node{std::numeric_limits<double>::infinity(),
-                                                static_cast<std::uint32_t>(n)});
+        tree_.assign(kShift + first_leaf_ + leaves,
+                     Node{std::numeric_limits<double>::infinity(), static_cast<std::uint32_t>(n)});
         for (std::size_t i = 0; i < n; ++i)
-            tree_[first_leaf_ + i].index = static_cast<std::uint32_t>(i);
-        for (std::size_t node = first_leaf_; node-- > 0;) tree_[node] = winner(node);
+            node(first_leaf_ + i).index = static_cast<std::uint32_t>(i);
+        for (std::size_t p = first_leaf_; p-- > 0;) node(p) = winner(p);
     }
 
     [[nodiscard]] std::size_t size() const { return n_; }
     /// Bead with the earliest time (the smallest index among equal times); size() if empty
     /// or if every time is +infinity and n is 0.
-    [[nodiscard]] std::size_t top() const { return n_ ? tree_[0].index : 0; }
+    [[nodiscard]] std::size_t top() const { return n_ ? node(0).index : 0; }
     /// Earliest time [s] (+infinity if none).
     [[nodiscard]] double top_time() const {
-        return n_ ? tree_[0].time : std::numeric_limits<double>::infinity();
+        return n_ ? node(0).time : std::numeric_limits<double>::infinity();
     }
     /// Bead i's time [s].
-    [[nodiscard]] double time(std::size_t i) const { return tree_[first_leaf_ + i].time; }
+    [[nodiscard]] double time(std::size_t i) const { return node(first_leaf_ + i).time; }
 
     /// Sets bead i's time [s] and restores the tree above its leaf: O(log4 N), stopping
     /// early once a node's winner is unchanged and is not bead i.
     void update(std::size_t i, double t) {
         VIBROBED_ASSERT(i < n_, "event queue index out of range");
         const auto idx = static_cast<std::uint32_t>(i);
-        std::size_t node = first_leaf_ + i;
-        tree_[node].time = t;
-        while (node > 0) {
-            node = (node - 1) >> 2;
-            const Node w = winner(node);
-            const Node old = tree_[node];
-            tree_[node] = w;
+        std::size_t p = first_leaf_ + i;
+        node(p).time = t;
+        while (p > 0) {
+            p = (p - 1) >> 2;
+            const Node w = winner(p);
+            const Node old = node(p);
+            node(p) = w;
             if (w.index == old.index && w.index != idx) break;
         }
     }
@@ -101,16 +121,20 @@ class EventQueue {
     /// Earliest of the four children of `node`; ties go to the leftmost (children are in
     /// index order and the sentinel index n is the largest). The pairwise tournament picks
     /// the child by index arithmetic, so the compiler can avoid branches.
-    [[nodiscard]] Node winner(std::size_t node) const {
-        const Node* c = &tree_[4 * node + 1];
+    [[nodiscard]] Node winner(std::size_t p) const {
+        const Node* c = &tree_[4 * p + 1 + kShift];
         const std::size_t a = c[1].time < c[0].time ? 1 : 0;
         const std::size_t b = c[3].time < c[2].time ? 3 : 2;
         return c[c[b].time < c[a].time ? b : a];
     }
 
+    static constexpr std::size_t kShift = 3;
+    [[nodiscard]] Node& node(std::size_t p) { return tree_[p + kShift]; }
+    [[nodiscard]] const Node& node(std::size_t p) const { return tree_[p + kShift]; }
+
     std::size_t n_ = 0;
     std::size_t first_leaf_ = 0;
-    std::vector<Node> tree_;
+    std::vector<Node, AlignedAllocator<Node, 64>> tree_;
 };
 
 } // namespace vibrobed::ed
