@@ -4,9 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdint>
 #include <limits>
-#include <utility>
 
 namespace vibrobed::ed {
 namespace {
@@ -51,50 +49,6 @@ TEST(Kinematics, GlancingPairTimeIsStable) {
         }
     }
     EXPECT_EQ(pair_collision_time(Vec<2>{{2e-3, 1.0001e-3}}, Vec<2>{{-1.0, 0.0}}, 1e-3), never);
-}
-
-/// The branching form of pair_collision_time, the reference for the selecting one.
-double pair_time_branching(const Vec<2>& dr, const Vec<2>& dv, double sigma) {
-    const double b = dot(dr, dv);
-    if (b >= 0.0) return never;
-    const double c = norm2(dr) - sigma * sigma;
-    if (c <= 0.0) return 0.0;
-    const double a = norm2(dv);
-    const double disc = a * sigma * sigma - cross_norm2(dr, dv);
-    if (disc <= 0.0) return never;
-    return c / (-b + std::sqrt(disc));
-}
-
-TEST(Kinematics, SelectingPairTimeEqualsTheBranchingFormBitForBit) {
-    // Random neighbours (both signs of b, hits and misses, overlaps by round-off), exact
-    // tangency (disc = 0), zero relative velocity and touching pairs.
-    std::uint64_t x = 0x9E3779B97F4A7C15ULL;
-    auto uniform = [&x] {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        return static_cast<double>(x >> 11) * 0x1.0p-53;
-    };
-    int hits = 0, misses = 0, now = 0;
-    for (int k = 0; k < 200000; ++k) {
-        const Vec<2> dr{{3.0 * uniform() - 1.5, 3.0 * uniform() - 1.5}};
-        const Vec<2> dv{{2.0 * uniform() - 1.0, 2.0 * uniform() - 1.0}};
-        const double expected = pair_time_branching(dr, dv, 1.0);
-        const double got = pair_collision_time(dr, dv, 1.0);
-        ASSERT_EQ(std::signbit(got), std::signbit(expected)) << k;
-        ASSERT_EQ(got, expected) << k;
-        hits += expected > 0.0 && expected != never;
-        misses += expected == never;
-        now += expected == 0.0;
-    }
-    EXPECT_GT(hits, 10000);
-    EXPECT_GT(misses, 10000);
-    EXPECT_GT(now, 1000);
-    for (const auto& [dr, dv] : {std::pair{Vec<2>{{2.0, 1.0}}, Vec<2>{{-1.0, 0.0}}}, // disc = 0
-                                 std::pair{Vec<2>{{2.0, 0.0}}, Vec<2>{{0.0, 0.0}}},  // a = 0
-                                 std::pair{Vec<2>{{1.0, 0.0}}, Vec<2>{{-1.0, 0.0}}}}) {
-        EXPECT_EQ(pair_collision_time(dr, dv, 1.0), pair_time_branching(dr, dv, 1.0));
-    }
 }
 
 TEST(Kinematics, RiseAndFallTimes) {

@@ -514,9 +514,11 @@ void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri
         const Bead* const bead = state_.beads.data();
         auto scan_all = [&](const auto& deltas) {
             std::array<std::int32_t, std::tuple_size_v<std::decay_t<decltype(deltas)>>> first;
+            // (An empty cell prefetches bead 0: harmless, and cheaper than a branch on
+            // the random emptiness of the cells.)
             for (std::size_t m = 0; m < first.size(); ++m) {
                 first[m] = head[flat_i + deltas[m]];
-                if (first[m] >= 0) __builtin_prefetch(&bead[first[m]]);
+                __builtin_prefetch(bead + std::max(first[m], std::int32_t{0}));
             }
             for (const std::int32_t f : first)
                 scan_cell<false>(i, t, ri, vi, f, no_shift, last, best_time, best_j, best_stamp);

@@ -69,21 +69,19 @@ template <int Dim>
 /// with b^2 - a c = a sigma^2 - |dr x dv|^2.
 /// Beads that are not approaching (b >= 0) never collide; approaching beads that already
 /// touch or overlap by round-off (c <= 0) collide now (tau = 0).
-/// Written without branches (every case is computed and the result selected): the signs
-/// of b and disc are random for neighbouring beads, so branches would be mispredicted
-/// about half the time. The value is that of the branching form, case by case.
 template <int Dim>
 [[nodiscard]] inline double pair_collision_time(const Vec<Dim>& dr, const Vec<Dim>& dv,
                                                 double sigma) {
     const double b = dot(dr, dv);
+    if (b >= 0.0) return never;
     const double c = norm2(dr) - sigma * sigma;
+    if (c <= 0.0) return 0.0;
     const double a = norm2(dv);
     // b^2 - a c = a sigma^2 - |dr x dv|^2 (Lagrange's identity), evaluated without the
     // cancellation between b^2 and a |dr|^2 that would cost accuracy for distant beads.
     const double disc = a * sigma * sigma - cross_norm2(dr, dv);
-    const double root = c / (-b + std::sqrt(disc > 0.0 ? disc : 0.0));
-    const double touching = c <= 0.0 ? 0.0 : (disc <= 0.0 ? never : root);
-    return b >= 0.0 ? never : touching;
+    if (disc <= 0.0) return never;
+    return c / (-b + std::sqrt(disc));
 }
 
 /// Time [s] for uniform motion x(tau) = x + v tau [m] to reach the level `lo` (if v < 0) or
