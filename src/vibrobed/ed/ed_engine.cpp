@@ -236,6 +236,7 @@ template <int Dim> void EdEngine<Dim>::build_grid(const ParticleState<Dim>& init
     for (int k = 0; k < Dim; ++k) {
         p.domain.periodic[k] = grid.periodic[k];
         p.domain.period[k] = grid.period[k];
+        p.any_periodic = p.any_periodic || grid.periodic[k];
     }
 }
 
@@ -525,6 +526,21 @@ void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri
         };
         if (axis < 0) scan_all(p.neighbour_delta);
         else scan_all(p.slab_delta[2 * axis + (dir > 0 ? 1 : 0)]);
+    } else if (!p.any_periodic) {
+        // Edge cell of a grid without periodic axes (a bed): the neighbours are the 3^Dim
+        // cells clipped to the grid, in the order of the general path below (first axis
+        // fastest), and none needs an image shift.
+        constexpr auto offsets = neighbour_offsets<Dim>();
+        for (std::size_t m = 0; m < offsets.size(); ++m) {
+            bool inside = axis < 0 || offsets[m][static_cast<std::size_t>(axis)] == dir;
+            for (int k = 0; k < Dim; ++k) {
+                const int x = c[k] + offsets[m][k];
+                inside = inside && x >= 0 && x < p.grid.count[k];
+            }
+            if (!inside) continue;
+            scan_cell<false>(i, t, ri, vi, state_.head[flat_i + p.neighbour_delta[m]], no_shift,
+                             last, best_time, best_j, best_stamp);
+        }
     } else {
         p.domain.for_each_neighbour_cell(
             c, p.grid.count,

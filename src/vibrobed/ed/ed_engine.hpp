@@ -82,6 +82,7 @@ template <int Dim> struct EdParams {
     double period = 1.0;    ///< plate period 1/f, or 1 s for a resting plate [s]
     bool use_tc = false, has_plate = true, has_lid = false, moving_plate = false;
     bool periodic_sides = false, periodic_vertical = false;
+    bool any_periodic = false; ///< some axis of the cell grid is periodic
     double max_radius = 0.0;
     double inertia_factor = 0.4; ///< q: I = q m r^2
     int plate_rows = 0;     ///< rows 0..plate_rows-1 can touch the plate
