@@ -2,6 +2,7 @@
 // library. Exit status: 0 ok, 2 bad input (InputError, bad arguments), 3 physics breakdown
 // (SimulationError), 1 anything else.
 #include "analysis_commands.hpp"
+#include "lammps_commands.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
@@ -13,6 +14,7 @@
 #include "vibrobed/paper/paper_figures.hpp"
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/runner/run_output.hpp"
+#include "vibrobed/study/study_3d.hpp"
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -118,6 +120,7 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const RunConfig c = load(a);
     preflight(c);
     if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
+    if (c.engine == EngineKind::lammps) return run_on_lammps(c, out_dir);
     Progress progress(!quiet && isatty(STDERR_FILENO));
     RunCallbacks cb;
     cb.progress = [&](double f) { progress.update(f); };
@@ -135,10 +138,12 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
                                  "cycles)\n",
                                  min_blocks_for_error);
     std::cout << fmt::format("A0 omega = {:.4g} m/s, alpha = {:.4g}, X = {:.4g}, sigma = {}, "
-                             "max overlap = {:.3g} d0, {:.1f} s\n",
+                             "max overlap = {} d0, {:.1f} s\n",
                              o.A0_omega, o.alpha, o.X,
                              o.sigma ? fmt::format("{:.3g}", *o.sigma) : std::string("n/a"),
-                             o.max_overlap_over_d, r.wall_seconds);
+                             o.max_overlap_over_d ? fmt::format("{:.3g}", *o.max_overlap_over_d)
+                                                  : std::string("n/a"),
+                             r.wall_seconds);
     std::cout << "results in " << out_dir << '\n';
     return 0;
 }
@@ -170,6 +175,21 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
     return 0;
 }
 
+int cmd_study(const std::string& name, StudyOptions o, bool quiet) {
+    if (o.out_dir.empty()) o.out_dir = fmt::format("study-{}{}", name, o.quick ? "-quick" : "");
+    Progress progress(!quiet && isatty(STDERR_FILENO));
+    const auto r = run_study(name, o, [&](std::size_t done, std::size_t total) {
+        progress.update(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+    });
+    progress.finish();
+    for (const auto& line : r.summary) std::cout << line << '\n';
+    for (const auto& fail : r.failures)
+        std::cerr << "point left out (run failed): " << fail << '\n';
+    std::cout << fmt::format("study {}: {}/study3d.png, .svg; numbers in {}/study3d-results.json\n",
+                             name, o.out_dir, o.out_dir);
+    return 0;
+}
+
 int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
              const std::string& where, std::string out, bool linear) {
     ResultsStore store(store_path_for(dir), ResultsStore::Mode::read_only);
@@ -179,7 +199,7 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                             {"yscale", linear ? "linear" : "log"},
                             {"series", nlohmann::json::array()}};
     std::size_t n = 0;
-    for (const char* engine : {"md", "ed"}) {
+    for (const char* engine : {"md", "ed", "lammps"}) {
         const std::string cond =
             fmt::format("engine = '{}'{}", engine, where.empty() ? "" : " AND (" + where + ")");
         std::vector<double> xs, ys;
@@ -190,7 +210,10 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
         }
         n += xs.size();
         if (!xs.empty())
-            panel["series"].push_back(figure_series(engine, xs, ys, {}, engine[0] == 'm' ? "o" : "x"));
+            panel["series"].push_back(figure_series(engine, xs, ys, {},
+                                                    engine[0] == 'm'   ? "o"
+                                                    : engine[0] == 'e' ? "x"
+                                                                       : "s"));
     }
     if (n == 0) throw InputError(fmt::format("plot {}: no stored run has both {} and {}{}", dir, x, y,
                                              linear ? "" : " > 0 (log axes)"));
@@ -213,7 +236,7 @@ int main(int argc, char** argv) {
     auto add_common = [](CLI::App* sub, CommonArgs& a) {
         sub->add_option("scenario", a.scenario, "scenario file (TOML)")->required();
         sub->add_option("--engine", a.engine, "override the scenario's engine")
-            ->check(CLI::IsMember({"md", "ed"}));
+            ->check(CLI::IsMember({"md", "ed", "lammps"}));
         sub->add_option("--set", a.sets, "override a key: key.path=value (TOML value)");
     };
     auto* run = app.add_subcommand("run", "run one simulation and write its results");
@@ -237,6 +260,18 @@ int main(int argc, char** argv) {
     paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)");
     paper->add_flag("--quiet", paper_quiet, "no progress line");
 
+    std::string study_name;
+    StudyOptions study_options;
+    bool study_quiet = false;
+    auto* study = app.add_subcommand("study", "a study beyond the paper (3d: the scaling of "
+                                              "h_cm - h_cm0 in 3D beds): sweeps, fits, figures");
+    study->add_option("name", study_name, "3d")->required()->check(CLI::IsMember(study_names()));
+    study->add_flag("--quick", study_options.quick, "fewer points and cycles (minutes)");
+    study->add_option("--out", study_options.out_dir,
+                      "output directory (default study-NAME[-quick]; an existing one is resumed)");
+    study->add_option("--jobs", study_options.jobs, "worker threads (default: all cores)");
+    study->add_flag("--quiet", study_quiet, "no progress line");
+
     std::string plot_dir, plot_x = "A0_omega", plot_y = "delta_h", plot_where, plot_out;
     bool plot_linear = false;
     auto* plot = app.add_subcommand("plot", "plot two stored observables of a sweep directory");
@@ -249,6 +284,8 @@ int main(int argc, char** argv) {
 
     std::function<int()> analysis_action;
     vibrobed::add_analysis_commands(app, analysis_action);
+    std::function<int()> lammps_action;
+    vibrobed::add_lammps_commands(app, lammps_action);
 
     try {
         app.parse(argc, argv);
@@ -266,8 +303,10 @@ int main(int argc, char** argv) {
         if (*run) return cmd_run(run_args, out_dir, quiet);
         if (*check) return cmd_check(check_args, json);
         if (*paper) return cmd_paper(paper_figure, paper_options, paper_quiet);
+        if (*study) return cmd_study(study_name, study_options, study_quiet);
         if (*plot) return cmd_plot(plot_dir, plot_x, plot_y, plot_where, plot_out, plot_linear);
         if (analysis_action) return analysis_action();
+        if (lammps_action) return lammps_action();
     } catch (const vibrobed::InputError& e) {
         std::cerr << "error: " << e.what() << '\n';
         return 2;

@@ -52,9 +52,17 @@ if(TARGET vibrobed_ed)
 endif()
 vibrobed_warnings(vibrobed_runner)
 
+# LAMMPS as an external engine (docs/lammps.md): export a scenario as an input deck, run
+# the program, import its output. Uses the runner's protocol and observables, no engine.
+add_library(vibrobed_lammps STATIC lammps/lammps_export.cpp lammps/lammps_import.cpp
+                                   lammps/lammps_run.cpp)
+target_link_libraries(vibrobed_lammps PUBLIC vibrobed_runner PRIVATE fmt::fmt)
+vibrobed_warnings(vibrobed_lammps)
+
 add_subdirectory(analysis)
 add_subdirectory(paper)
 
 # The whole library for users (exported as vibrobed::vibrobed): runs, engines, sweeps, fits.
 add_library(vibrobed INTERFACE)
-target_link_libraries(vibrobed INTERFACE vibrobed_runner vibrobed_analysis)
+target_link_libraries(vibrobed INTERFACE vibrobed_runner vibrobed_lammps vibrobed_analysis)
+add_subdirectory(study)
