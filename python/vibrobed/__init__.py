@@ -22,13 +22,14 @@ from . import _vibrobed
 from ._progress import ProgressBar
 from ._results import Result
 from ._vibrobed import (Engine, Scenario, ScenarioError, SimulationError, Snapshot,
-                        density_profile, fit, h_cm, kinetic_energy, potential_energy,
+                        density_profile, fit, h_cm, kinetic_energy, potential_energy, rotational_energy,
                         resting_height)
 
 __version__ = _vibrobed.__version__
 
 __all__ = ["Engine", "Result", "Scenario", "ScenarioError", "SimulationError", "Snapshot",
            "density_profile", "fit", "h_cm", "kinetic_energy", "load_sweep", "potential_energy",
+           "rotational_energy",
            "resting_height", "run", "sweep", "ProgressBar", "__version__"]
 
 

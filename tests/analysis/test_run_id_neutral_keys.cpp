@@ -63,6 +63,9 @@ TEST(RunIdNeutralKeys, ScenariosThatDoNotSetThemKeepTheirFormerIds) {
     ASSERT_EQ(resolved["output"]["trajectory"], "xyz");
     json before = resolved;
     before["output"].erase("trajectory");
+    // Before an open top lost its box.height in the resolved scenario, it was written as 0.
+    ASSERT_FALSE(before["box"].contains("height"));
+    before["box"]["height"] = 0.0;
     EXPECT_EQ(make_run_id(resolved, "md", version), legacy_id(before, "md", version));
 }
 

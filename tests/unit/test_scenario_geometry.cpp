@@ -2,6 +2,7 @@
 // particles.stacking; what is refused (one line naming key, value and rule), the resolved
 // JSON (2D unchanged, 3D round trip) and the extended-XYZ cell.
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/analysis/run_id.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/observe/resting_height.hpp"
@@ -187,9 +188,11 @@ TEST(ScenarioGeometry, LatticeThatDoesNotFitUnderALidIsRefused) {
 }
 
 TEST(ScenarioGeometry, ResolvedJson2DIsUnchanged) {
-    // The resolved scenario of a 2D file, which run ids hash: no 3D key appears.
+    // The resolved scenario of a 2D file: no 3D key appears, and an open top has no height;
+    // the run id hashes it as it did before either (height 0 with an open top).
     const auto j = resolved_json(parse_scenario(kBed2));
-    EXPECT_EQ(j["box"].dump(),
+    EXPECT_EQ(j["box"].dump(), R"({"bottom":"plate","sides":"walls","top":"open","width":0.013})");
+    EXPECT_EQ(run_id_scenario(j)["box"].dump(),
               R"({"bottom":"plate","height":0.0,"sides":"walls","top":"open","width":0.013})");
     EXPECT_FALSE(j["particles"].contains("stacking"));
     EXPECT_EQ(j["dimension"], 2);

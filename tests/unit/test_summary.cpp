@@ -155,7 +155,7 @@ TEST(Summary, MalformedSummaryNamesTheField) {
     j["derived"]["timestep"] = "fast";
     EXPECT_THROW((void)summary_from_json(j), InputError);
     j = summary_to_json(full_md_summary());
-    j["engine"] = "lammps";
+    j["engine"] = "dynamo";
     EXPECT_THROW((void)summary_from_json(j), InputError);
 }
 

@@ -14,6 +14,11 @@ nlohmann::json run_id_scenario(const nlohmann::json& resolved_scenario) {
         if (k.hashed_as.empty()) s[table].erase(key);
         else s[table][key] = nlohmann::json::parse(k.hashed_as);
     }
+    // The resolved scenario leaves box.height out with an open top; ids were made when it
+    // was written as 0 there, and keep that form.
+    if (s.is_object() && s.contains("box") && s["box"].is_object() && !s["box"].contains("height") &&
+        s["box"].value("top", "") == "open")
+        s["box"]["height"] = 0.0;
     return s;
 }
 

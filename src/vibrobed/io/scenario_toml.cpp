@@ -650,8 +650,9 @@ nlohmann::json resolved_json(const RunConfig& c) {
     const auto& b = s.box;
     if (s.dim != 1) {
         json box = {{"bottom", b.has_plate() ? "plate" : "periodic"},
-                    {"top", b.open_top() ? "open" : b.has_lid() ? "wall" : "periodic"},
-                    {"height", b.height}};
+                    {"top", b.open_top() ? "open" : b.has_lid() ? "wall" : "periodic"}};
+        // An open top has no height (box.height is refused there); run ids add the 0 back.
+        if (!b.open_top()) box["height"] = b.height;
         if (b.cylinder()) {
             box["radius"] = b.radius;
         } else {

@@ -1,5 +1,9 @@
 #include "vibrobed/md/cell_list.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "vibrobed/md/parallel_for.hpp"
 
 #include <algorithm>
@@ -18,7 +22,10 @@ constexpr std::size_t kSearchBlock = 2048;
 template <int Dim>
 void CellList<Dim>::make_grid(const double* pos, std::size_t n, double reach,
                               const PeriodicDomain<Dim>& dom) {
-    // Extent and cell count per axis, in double until capped.
+    // Extent and cell count per axis, in double until capped; each axis at most cap cells,
+    // over the bounding box of the finite coordinates only, so that even a diverging state
+    // (enormous or non-finite positions) gives a valid grid: such beads land in edge cells.
+    const double cap = static_cast<double>(std::max<std::size_t>(1024, 8 * n));
     double ncell = 1.0;
     for (int k = 0; k < Dim; ++k) {
         if (dom.periodic[k]) {
@@ -26,19 +33,27 @@ void CellList<Dim>::make_grid(const double* pos, std::size_t n, double reach,
             count_[k] = std::max(1.0, std::floor(dom.period[k] / reach));
             size_[k] = dom.period[k] / count_[k];
         } else {
-            double mn = pos[k], mx = pos[k];
+            double mn = std::numeric_limits<double>::infinity(), mx = -mn;
             for (std::size_t i = 0; i < n; ++i) {
-                mn = std::min(mn, pos[i * Dim + k]);
-                mx = std::max(mx, pos[i * Dim + k]);
+                const double v = pos[i * Dim + k];
+                if (!std::isfinite(v)) continue;
+                mn = std::min(mn, v);
+                mx = std::max(mx, v);
             }
+            if (!(mn <= mx)) mn = mx = 0.0;
             lo_[k] = mn;
-            count_[k] = std::floor((mx - mn) / reach) + 1.0;
-            size_[k] = reach;
+            const double span = (mx - mn) / reach;
+            if (std::isfinite(span) && std::floor(span) + 1.0 <= cap) {
+                count_[k] = std::floor(span) + 1.0;
+                size_[k] = reach;
+            } else {
+                count_[k] = cap;
+                size_[k] = std::max(reach, (mx - mn) / (cap - 1.0));
+            }
         }
         ncell *= count_[k];
     }
     // Cap the cell count (a few beads far from the rest): coarsen the largest open axis.
-    const double cap = static_cast<double>(std::max<std::size_t>(1024, 8 * n));
     while (ncell > cap) {
         int kk = -1;
         for (int k = 0; k < Dim; ++k)
@@ -60,7 +75,8 @@ template <int Dim> std::array<int, Dim> CellList<Dim>::coords_of(const double* x
     std::array<int, Dim> c{};
     for (int k = 0; k < Dim; ++k) {
         const double u = std::floor((x[k] - lo_[k]) / size_[k]);
-        c[k] = static_cast<int>(std::clamp(u, 0.0, count_[k] - 1.0));
+        // NaN (a non-finite position, or an infinite cell) goes to the first cell.
+        c[k] = u >= 0.0 ? static_cast<int>(std::min(u, count_[k] - 1.0)) : 0;
     }
     return c;
 }
