@@ -141,11 +141,12 @@ TEST_F(SweepHardening, ConcurrentSweepsOnOneDirectoryShareThePoints) {
                                        "\"drive.acceleration\" = [4.0, 5.0, 6.0, 7.0, 8.0, 9.0]\n");
     const std::string cmd = std::string(VIBROBED_CLI) + " sweep " + sweep.string() +
                             " --quiet --jobs 1 --out " + p("sw");
-    const auto r = sh(cmd + " > " + p("a.txt") + " & " + cmd + " > " + p("b.txt") + "; wait");
+    const auto r = sh(cmd + " > " + p("a.txt") + " 2> " + p("a.err") + " & " + cmd + " > " +
+                      p("b.txt") + " 2> " + p("b.err") + "; wait");
     ASSERT_EQ(r.status, 0) << r.err;
     const auto a = report(slurp(p("a.txt"))), b = report(slurp(p("b.txt")));
-    ASSERT_EQ(a.planned, 6) << slurp(p("a.txt"));
-    ASSERT_EQ(b.planned, 6) << slurp(p("b.txt"));
+    ASSERT_EQ(a.planned, 6) << slurp(p("a.txt")) << slurp(p("a.err"));
+    ASSERT_EQ(b.planned, 6) << slurp(p("b.txt")) << slurp(p("b.err"));
     EXPECT_EQ(a.ran + b.ran, 6) << slurp(p("a.txt")) << slurp(p("b.txt"));
     EXPECT_EQ(a.failed + b.failed, 0);
     // What one process did not run, the other did or had done before it looked.

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 #include <sqlite3.h>
+#include <thread>
+#include <chrono>
 #include <memory>
 #include <stdexcept>
 
@@ -114,16 +116,32 @@ ResultsStore::ResultsStore(const std::string& path, Mode mode) : path_(path) {
     sqlite3_busy_timeout(db_, 30000);
     try {
         if (mode == Mode::create) {
-            // WAL: readers never block the writer; FULL: a committed run survives power loss.
-            exec("PRAGMA journal_mode=WAL");
-            exec("PRAGMA synchronous=FULL");
-            exec("BEGIN IMMEDIATE");
-            exec(schema_sql);
-            exec(fmt::format("INSERT OR IGNORE INTO meta(key, value) VALUES "
-                             "('schema_version', '{}'), ('created_at', strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
-                             schema_version)
-                     .c_str());
-            exec("COMMIT");
+            // Two processes creating one store at once (two sweeps on one directory) can get
+            // SQLITE_BUSY without the busy handler: SQLite returns it at once where waiting
+            // could deadlock (switching to WAL, upgrading a read lock). Then the set-up is
+            // retried after a short, growing pause; it is idempotent.
+            for (int attempt = 0;; ++attempt) {
+                try {
+                    // WAL: readers never block the writer; FULL: a committed run survives
+                    // power loss.
+                    exec("PRAGMA journal_mode=WAL");
+                    exec("PRAGMA synchronous=FULL");
+                    exec("BEGIN IMMEDIATE");
+                    exec(schema_sql);
+                    exec(fmt::format("INSERT OR IGNORE INTO meta(key, value) VALUES "
+                                     "('schema_version', '{}'), ('created_at', "
+                                     "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+                                     schema_version)
+                             .c_str());
+                    exec("COMMIT");
+                    break;
+                } catch (const std::exception&) {
+                    const int code = sqlite3_errcode(db_) & 0xff;
+                    if ((code != SQLITE_BUSY && code != SQLITE_LOCKED) || attempt >= 100) throw;
+                    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+                    std::this_thread::sleep_for(std::chrono::milliseconds(5 + 5 * attempt));
+                }
+            }
         }
         Statement s(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
         if (s.step() != SQLITE_ROW || s.text(0) != std::to_string(schema_version))
