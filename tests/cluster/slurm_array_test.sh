@@ -94,7 +94,12 @@ engines = ["md", "ed"]
 TOML
 
 "$cli" sweep slurm sweep.toml --out cluster --tasks 3 >/dev/null
-timeout 600 sbatch --wait --quiet cluster/sweep.sbatch
+timeout 600 sbatch --wait --quiet cluster/sweep.sbatch || {
+  echo "FAIL: the array job did not succeed; the tasks' output and the Slurm logs:"
+  for f in cluster/slurm/*; do echo "== $f"; tail -n 20 "$f"; done
+  tail -n 20 "$work"/log/*.log
+  exit 1
+}
 [ ! -e cluster/sweep.sqlite ] || { echo "FAIL: a Slurm task wrote the store"; exit 1; }
 "$cli" sweep collect cluster >/dev/null
 "$cli" sweep sweep.toml --out local --jobs 2 --quiet >/dev/null

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <cstdlib>
 #include <fcntl.h>
 #include <filesystem>
 #include <fmt/format.h>
@@ -21,8 +22,10 @@ std::optional<double> free_bytes(const std::string& path) {
 
 void check_output_directory(const std::string& dir, double needed_bytes,
                             const std::string& option) {
-    const std::string probe = (std::filesystem::path(dir) / ".vibrobed-write-probe").string();
-    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    // A probe name of its own (mkstemp): several processes (a sweep's workers, Slurm array
+    // tasks, two sweeps on one directory) check the same directory at the same moment.
+    std::string probe = (std::filesystem::path(dir) / ".vibrobed-write-probe.XXXXXX").string();
+    const int fd = ::mkstemp(probe.data());
     if (fd < 0) {
         const int err = errno;
         throw InputError(fmt::format("{} {}: not writable ({})", option, dir, std::strerror(err)));
