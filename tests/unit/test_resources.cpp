@@ -6,8 +6,12 @@
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/runner/preflight.hpp"
 
+#include <atomic>
 #include <filesystem>
 #include <gtest/gtest.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
 
 using namespace vibrobed;
 
@@ -129,4 +133,28 @@ TEST(Resources, OutputDirectoryIsCheckedBeforeTheRun) {
     }
     // Not writable even for root: a file cannot be created in /proc.
     EXPECT_THROW(check_output_directory("/proc", 0.0), InputError);
+}
+
+TEST(Resources, OneDirectoryIsCheckedByManyAtOnce) {
+    // A sweep's workers, Slurm array tasks or two sweeps check one directory at the same
+    // moment; each probe must be its own file, and none is left behind.
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("vibrobed_probe_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    std::atomic<int> failures{0};
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 8; ++t)
+        threads.emplace_back([&] {
+            for (int i = 0; i < 50; ++i) {
+                try {
+                    check_output_directory(dir.string(), 0.0);
+                } catch (const InputError&) {
+                    ++failures;
+                }
+            }
+        });
+    for (auto& t : threads) t.join();
+    EXPECT_EQ(failures.load(), 0);
+    EXPECT_TRUE(std::filesystem::is_empty(dir));
+    std::filesystem::remove_all(dir);
 }
