@@ -217,6 +217,8 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
                     finish(true);
                     continue;
                 }
+                // What a process killed while writing this run's files left behind.
+                remove_stale_temporaries(run_directory_path(o.out_dir, p.run_id));
                 RunRecord r = execute(p, o.out_dir, o.cancel);
                 write_run_directory(o.out_dir, r);
                 const std::lock_guard lock(mutex);

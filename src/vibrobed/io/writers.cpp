@@ -5,11 +5,13 @@
 #include "vibrobed/io/profile_table.hpp"
 #include "vibrobed/io/state_csv.hpp"
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
 #include <fmt/format.h>
+#include <regex>
 #include <stdexcept>
 #include <unistd.h>
 #include <vector>
@@ -88,8 +90,11 @@ bool prepare_output_directory(const std::string& dir) {
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-    const std::string tmp = path + ".tmp";
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    // A temporary of this process's own (two processes may write one file at once, e.g. two
+    // sweeps sharing a directory: each renames a complete file, the last one wins).
+    static std::atomic<unsigned> serial{0};
+    const std::string tmp = fmt::format("{}.{}-{}.tmp", path, ::getpid(), serial++);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0) io_failure("cannot write", tmp, errno);
     try {
         std::size_t done = 0;
@@ -108,6 +113,16 @@ void write_file_atomic(const std::string& path, const std::string& content) {
     } catch (...) {
         ::unlink(tmp.c_str()); // never leave a partial temporary behind
         throw;
+    }
+}
+
+void remove_stale_temporaries(const std::string& dir) {
+    static const std::regex temporary(R"(.+\.[0-9]+-[0-9]+\.tmp)");
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+        if (!e.is_regular_file(ec)) continue;
+        if (std::regex_match(e.path().filename().string(), temporary))
+            std::filesystem::remove(e.path(), ec);
     }
 }
 

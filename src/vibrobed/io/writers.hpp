@@ -15,11 +15,17 @@ namespace vibrobed {
 /// nothing already written is ever overwritten. Returns true if it created the directory.
 bool prepare_output_directory(const std::string& dir);
 
-/// Writes content to path atomically and durably: path.tmp is written and fsynced, its
-/// directory fsynced, then it is renamed to path and the directory fsynced again. After a
-/// crash at any moment path is either absent (or its previous version) or complete.
-/// Throws std::runtime_error on any I/O error, after removing the temporary.
+/// Writes content to path atomically and durably: a temporary path.PID-K.tmp of this
+/// process's own is written and fsynced, its directory fsynced, then it is renamed to path
+/// and the directory fsynced again. After a crash at any moment path is either absent (or
+/// its previous version) or complete; two processes writing one path at once each rename a
+/// complete file. Throws std::runtime_error on any I/O error, after removing the temporary.
 void write_file_atomic(const std::string& path, const std::string& content);
+
+/// Removes the temporaries write_file_atomic left in dir when a process was killed while
+/// writing (names NAME.PID-K.tmp; other files, trajectory temporaries among them, are kept).
+/// Call it only where no other process can be writing in dir (a claimed run directory).
+void remove_stale_temporaries(const std::string& dir);
 
 /// The last steps of write_file_atomic for a file written by other means (a trajectory):
 /// fsync tmp and its directory, rename tmp to path, fsync the directory.
