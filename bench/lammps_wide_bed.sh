@@ -7,7 +7,8 @@
 # the median per code in ns per particle-step and the ratios of the medians.
 #
 #   bench/lammps_wide_bed.sh [--vibrobed PATH] [--beads N] [--cycles C] [--rounds R]
-#                            [--friction MU] [--lmp PATH] [--mpirun "mpirun ..."] [--keep DIR]
+#                            [--friction MU] [--dimension 2|3] [--lmp PATH]
+#                            [--mpirun "mpirun ..."] [--keep DIR]
 #
 # The bed: N beads of d0 = 1 mm in 4 resting layers (L = (N/4 + 1/2) d0 between walls), the
 # paper's f = 40 Hz, alpha = 10, epsilon = 0.92, epsilon_w = 0.96, t_c = 7e-5 s, t_MD = 1e-6 s
@@ -16,6 +17,8 @@
 # measured cycle, 3 rounds. --friction MU > 0 gives pairs, walls and plate Coulomb friction
 # (k_t = 2/7 k_n, gamma_t = 0; LAMMPS gran/hooke/history). Times are of whole runs (start-up
 # and output included; small against a cycle of a 5000-bead bed), taken with /usr/bin/time.
+# --dimension 3: a 3D box with walls, W = D = 8 d0 sqrt(N/200) (the 200-bead box of
+# bench/dim3_bench.cpp, about 3 close-packed layers, for any N), beads in FCC layers.
 set -euo pipefail
 
 vibrobed=build/apps/vibrobed/vibrobed
@@ -26,6 +29,7 @@ lmp=lmp
 mpirun="mpirun --mca mpi_yield_when_idle 1"
 keep=""
 friction=0
+dimension=2
 while [ $# -gt 0 ]; do
   case "$1" in
     --vibrobed) vibrobed=$2; shift 2 ;;
@@ -36,7 +40,8 @@ while [ $# -gt 0 ]; do
     --mpirun) mpirun=$2; shift 2 ;;
     --keep) keep=$2; shift 2 ;;
     --friction) friction=$2; shift 2 ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    --dimension) dimension=$2; shift 2 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -54,17 +59,25 @@ else
 fi
 trap '[ -z "$keep" ] && rm -rf "$work"' EXIT
 
-width=$(awk -v n="$beads" 'BEGIN { printf "%.6e", (n / 4 + 0.5) * 1e-3 }')
+case $dimension in
+  2) width=$(awk -v n="$beads" 'BEGIN { printf "%.6e", (n / 4 + 0.5) * 1e-3 }')
+     box_keys="" ;;
+  3) width=$(awk -v n="$beads" 'BEGIN { printf "%.6e", 8e-3 * sqrt(n / 200) }')
+     box_keys="depth = $width" ;;
+  *) echo "--dimension $dimension: must be 2 or 3" >&2; exit 2 ;;
+esac
 cat >"$work/wide.toml" <<EOF
-# Wide bed for bench/lammps_wide_bed.sh: $beads beads in 4 layers, the paper's drive.
+# Wide bed for bench/lammps_wide_bed.sh: $beads beads, the paper's drive, dimension $dimension.
 engine = "md"
 seed = 1
+dimension = $dimension
 [particles]
 count = $beads
 diameter = 1.0e-3
 initial = "lattice"
 [box]
 width = $width
+$box_keys
 sides = "walls"
 [drive]
 frequency = 40.0
@@ -120,7 +133,7 @@ run_lammps() { # ranks
 
 codes=("vibrobed_1" "lammps_1" "lammps_2")
 [ -n "$threads_option" ] && codes+=("vibrobed_2")
-echo "wide bed: N = $beads, friction $friction, L = $width m, $((2 * cycles)) cycles: vibrobed $vsteps steps, LAMMPS $steps steps; $rounds rounds"
+echo "wide bed: ${dimension}D, N = $beads, friction $friction, L = $width m, $((2 * cycles)) cycles: vibrobed $vsteps steps, LAMMPS $steps steps; $rounds rounds"
 [ -z "$threads_option" ] && echo "(this vibrobed has no --threads: vibrobed runs on 1 core)"
 for r in $(seq 1 "$rounds"); do
   for c in "${codes[@]}"; do

@@ -60,7 +60,9 @@ vibrobed_test(test_contact_benchmarks validation validation/test_contact_benchma
 vibrobed_test(test_md_ed_friction validation validation/test_md_ed_friction.cpp)
 vibrobed_test(test_md_ed_agreement_3d validation validation/test_md_ed_agreement_3d.cpp)
 vibrobed_test(test_column_eq4 validation validation/test_column_eq4.cpp)
-target_link_libraries(test_column_eq4 PRIVATE vibrobed_analysis fmt::fmt)
+if(TARGET test_column_eq4)
+  target_link_libraries(test_column_eq4 PRIVATE vibrobed_analysis fmt::fmt)
+endif()
 
 add_subdirectory(analysis)
 add_subdirectory(io)
