@@ -4,7 +4,8 @@
 # from the seed corpus fuzz/corpus/NAME. New inputs go to a scratch corpus, not the
 # repository. A crash, leak, timeout or sanitizer report is copied to fuzz/regressions/NAME
 # (the suite replays it from then on: ctest -R Fuzz.replay) and fails the script. Prints how
-# many inputs each harness tried and the coverage it reached.
+# many inputs each harness tried and the coverage it reached. FUZZ_KEEP=DIR keeps the grown
+# corpora in DIR/NAME (scripts/fuzz_coverage.sh DIR measures the parsers' line coverage).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${FUZZ_SECONDS:-50}"
@@ -36,6 +37,10 @@ for name in state_csv scenario sweep; do
   cov=$(grep -Eo 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -n 1)
   echo "fuzz $name: ${runs:-0} inputs in ${seconds} s, $cov, corpus $(ls "$scratch/$name/corpus" | wc -l) new inputs"
   total=$((total + ${runs:-0}))
+  if [ -n "${FUZZ_KEEP:-}" ]; then
+    mkdir -p "$FUZZ_KEEP/$name"
+    cp "fuzz/corpus/$name"/* "$scratch/$name/corpus"/* "$FUZZ_KEEP/$name/" 2>/dev/null || true
+  fi
 done
 echo "fuzz: $total inputs in all"
 exit $status

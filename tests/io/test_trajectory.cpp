@@ -379,7 +379,9 @@ TYPED_TEST(TrajectoryDims, H5mdAndVtkKeepTheDimensionSpinsAndBoundaries) {
     const auto dir = fresh_dir("dim" + std::to_string(Dim));
     TrajectoryInfo info;
     info.dimension = Dim;
-    info.scenario = {{"seed", 7}, {"dimension", Dim}};
+    // int{Dim}, not Dim: a template parameter inside nlohmann::json's initializer list leaks
+    // the object it builds (LeakSanitizer, with GCC 12 and clang 14 alike).
+    info.scenario = {{"seed", 7}, {"dimension", int{Dim}}};
     info.gravity = 9.81;
     // Periodic sides of width 5 mm; a lid at 9 mm.
     for (int k = 0; k + 1 < Dim; ++k) {

@@ -43,7 +43,13 @@ TEST(CylinderWallTime, ExactCases) {
                 2 * kS / 0.1, 1e-12);
     // No horizontal motion (gravity is along the axis): never; exactly tangent at the wall: never.
     EXPECT_EQ(cylinder_wall_time(at(1e-3, 2e-3), Vec<3>{{0, 0, -3.0}}, kAxis, kS), ed::never);
-    EXPECT_EQ(cylinder_wall_time(0.0, kS, 0.2, 0.0, kS), ed::never);
+    // Exactly tangent on the wall: never, or (where the compiler contracts x*x + y*y - R*R
+    // into a fused multiply-add, as clang does when it folds constants) a chord of rounding
+    // length, ~1e-10 s; never 0, which would be a zero-time event that changes nothing.
+    {
+        const double t = cylinder_wall_time(0.0, kS, 0.2, 0.0, kS);
+        EXPECT_TRUE(t == ed::never || (t > 0.0 && t < 1e-9)) << t;
+    }
     // Tangent, but beyond the wall by rounding: at the wall now (the engine then turns the
     // bead inward), never "never", which would let it drift out.
     EXPECT_EQ(cylinder_wall_time(0.0, kS * (1 + 1e-15), 0.2, 0.0, kS), 0.0);
