@@ -3,12 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 #include "vibrobed/md/parallel_for.hpp"
-
-#include <algorithm>
-#include <cmath>
-#include <utility>
 
 namespace vibrobed {
 namespace {
@@ -81,6 +79,13 @@ template <int Dim> std::array<int, Dim> CellList<Dim>::coords_of(const double* x
     return c;
 }
 
+template <int Dim> std::size_t CellList<Dim>::flat_index(const std::array<int, Dim>& c) const {
+    std::size_t f = 0;
+    for (int k = Dim - 1; k >= 0; --k)
+        f = f * static_cast<std::size_t>(nc_[k]) + static_cast<std::size_t>(c[k]);
+    return f;
+}
+
 template <int Dim>
 void CellList<Dim>::find_rows(const double* pos, std::size_t n, const double* diameter,
                               double skin, const PeriodicDomain<Dim>& dom, std::size_t threads,
@@ -97,10 +102,7 @@ void CellList<Dim>::find_rows(const double* pos, std::size_t n, const double* di
     cell_of_.resize(n);
     head_.assign(cells_ + 1, 0);
     for (std::size_t i = 0; i < n; ++i) {
-        const auto c = coords_of(pos + i * Dim);
-        std::size_t f = 0;
-        for (int k = Dim - 1; k >= 0; --k)
-            f = f * static_cast<std::size_t>(nc_[k]) + static_cast<std::size_t>(c[k]);
+        const std::size_t f = flat_index(coords_of(pos + i * Dim));
         cell_of_[i] = static_cast<std::uint32_t>(f);
         ++head_[f + 1];
     }
@@ -110,49 +112,78 @@ void CellList<Dim>::find_rows(const double* pos, std::size_t n, const double* di
     for (std::size_t i = 0; i < n; ++i)
         members_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
 
-    // Rows, block by block.
+    // Rows, block by block. With a periodic axis the 3^Dim neighbour cells are visited with
+    // their image shifts; without (wraps false: a bed between walls) the cells of a line
+    // along the first axis are consecutive in the cell order, and so are their members, so
+    // that each of the 3^(Dim-1) lines of neighbour cells is one run of members, and every
+    // image code is 0. A row is sorted afterwards, so the order of the visit does not matter.
     const std::size_t nblocks = (n + kSearchBlock - 1) / kSearchBlock;
     blocks_.resize(std::max(blocks_.size(), nblocks));
-    parallel_for_dynamic(threads, nblocks, [&](std::size_t b) {
-        Block& blk = blocks_[b];
-        blk.partner.clear();
-        blk.image.clear();
-        blk.length.clear();
-        std::vector<std::pair<std::uint32_t, std::uint8_t>> row;
-        const std::size_t i0 = b * kSearchBlock;
-        const std::size_t i1 = std::min(n, i0 + kSearchBlock);
-        for (std::size_t i = i0; i < i1; ++i) {
-            row.clear();
-            const double* ri = pos + i * Dim;
-            dom.for_each_neighbour_cell(coords_of(ri), nc_, [&](const std::array<int, Dim>& cc,
-                                                                const Vec<Dim>&) {
-                std::size_t g = 0;
-                for (int k = Dim - 1; k >= 0; --k)
-                    g = g * static_cast<std::size_t>(nc_[k]) + static_cast<std::size_t>(cc[k]);
-                for (std::uint32_t m = head_[g]; m < head_[g + 1]; ++m) {
-                    const std::uint32_t j = members_[m];
-                    if (j <= i) continue;
-                    Vec<Dim> dr0;
-                    for (int k = 0; k < Dim; ++k) dr0[k] = ri[k] - pos[j * Dim + k];
-                    const Vec<Dim> shift = dom.image_shift(dr0);
-                    const Vec<Dim> dr = dr0 + shift;
-                    const double cut = 0.5 * (diameter[i] + diameter[j]) + skin;
-                    if (norm2(dr) < cut * cut) {
-                        int code = 0, place = 1;
-                        for (int k = 0; k < Dim; ++k, place *= 3)
-                            code += place * (shift[k] > 0.0 ? 1 : shift[k] < 0.0 ? 2 : 0);
-                        row.emplace_back(j, static_cast<std::uint8_t>(code));
+    auto search = [&](auto wraps) {
+        constexpr bool Wraps = decltype(wraps)::value;
+        parallel_for_dynamic(threads, nblocks, [&](std::size_t b) {
+            Block& blk = blocks_[b];
+            blk.partner.clear();
+            blk.image.clear();
+            blk.length.clear();
+            std::vector<std::pair<std::uint32_t, std::uint8_t>> row;
+            const std::size_t i0 = b * kSearchBlock;
+            const std::size_t i1 = std::min(n, i0 + kSearchBlock);
+            for (std::size_t i = i0; i < i1; ++i) {
+                row.clear();
+                const double* ri = pos + i * Dim;
+                // The partners j > i among members m0 .. m1.
+                auto scan = [&](std::uint32_t m0, std::uint32_t m1) {
+                    for (std::uint32_t m = m0; m < m1; ++m) {
+                        const std::uint32_t j = members_[m];
+                        if (j <= i) continue;
+                        Vec<Dim> dr;
+                        for (int k = 0; k < Dim; ++k) dr[k] = ri[k] - pos[j * Dim + k];
+                        int code = 0;
+                        if constexpr (Wraps) {
+                            const Vec<Dim> shift = dom.image_shift(dr);
+                            dr += shift;
+                            for (int k = 0, place = 1; k < Dim; ++k, place *= 3)
+                                code += place * (shift[k] > 0.0 ? 1 : shift[k] < 0.0 ? 2 : 0);
+                        }
+                        const double cut = 0.5 * (diameter[i] + diameter[j]) + skin;
+                        if (norm2(dr) < cut * cut)
+                            row.emplace_back(j, static_cast<std::uint8_t>(code));
+                    }
+                };
+                const std::array<int, Dim> c = coords_of(ri);
+                if constexpr (Wraps) {
+                    dom.for_each_neighbour_cell(c, nc_, [&](const std::array<int, Dim>& cc,
+                                                            const Vec<Dim>&) {
+                        const std::size_t g = flat_index(cc);
+                        scan(head_[g], head_[g + 1]);
+                    });
+                } else {
+                    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, nc_[0] - 1);
+                    for (int line = 0; line < image_codes<Dim> / 3; ++line) {
+                        std::array<int, Dim> cc = c;
+                        cc[0] = x0;
+                        bool inside = true;
+                        for (int k = 1, rest = line; k < Dim; ++k, rest /= 3) {
+                            cc[k] += rest % 3 - 1;
+                            inside = inside && cc[k] >= 0 && cc[k] < nc_[k];
+                        }
+                        if (!inside) continue;
+                        const std::size_t g = flat_index(cc);
+                        scan(head_[g], head_[g + static_cast<std::size_t>(x1 - x0) + 1]);
                     }
                 }
-            });
-            std::sort(row.begin(), row.end());
-            for (const auto& [j, code] : row) {
-                blk.partner.push_back(j);
-                blk.image.push_back(code);
+                std::sort(row.begin(), row.end());
+                for (const auto& [j, code] : row) {
+                    blk.partner.push_back(j);
+                    blk.image.push_back(code);
+                }
+                blk.length.push_back(static_cast<std::uint32_t>(row.size()));
             }
-            blk.length.push_back(static_cast<std::uint32_t>(row.size()));
-        }
-    });
+        });
+    };
+    if (dom.any_periodic()) search(std::true_type{});
+    else search(std::false_type{});
     // Join the blocks in order.
     std::vector<std::size_t> offset(nblocks + 1, 0);
     for (std::size_t b = 0; b < nblocks; ++b) {

@@ -79,6 +79,8 @@ template <int Dim> class CellList {
     /// The grid for positions pos with cells at least `reach` wide.
     void make_grid(const double* pos, std::size_t n, double reach, const PeriodicDomain<Dim>& dom);
     [[nodiscard]] std::array<int, Dim> coords_of(const double* x) const;
+    /// The cell index of cell coordinates c of the search grid (first axis fastest).
+    [[nodiscard]] std::size_t flat_index(const std::array<int, Dim>& c) const;
 
     std::array<double, Dim> lo_{}, size_{}, count_{};
     std::array<int, Dim> nc_{};
