@@ -56,53 +56,60 @@ template <int Dim> struct CollisionBody {
     double lever = 0.0;     ///< distance from the centre to the contact point [m]
 };
 
-/// Applies a collision along the unit normal n (from j to i) if the surfaces approach
-/// (g_n < 0). elastic: the TC model fired (eps = 1, smooth). min_separation_speed [m/s]: the
-/// normal relative speed after the collision is at least this (the ED resting-speed rule for
-/// the plate; 0 otherwise); returns true if it had to be raised. The normal part is written
-/// so that a smooth collision gives exactly the bits of the textbook formulas: for two beads
-/// v_i -= (1 + eps) m_j/(m_i + m_j) v_n n (and symmetric), for an infinite partner
-/// v_i = v_j + (dv - v_n n) + u_n n (axis-aligned walls: v_k -> -eps v_k exactly).
+namespace detail {
+
+/// The normal part of a collision with restitution e, given dv = v_i - v_j and v_n = dv.n
+/// before it: velocities updated, |J_n| [kg m/s] returned, raised set when the separation
+/// speed had to be raised to min_separation_speed. Written so that a smooth collision gives
+/// exactly the bits of the textbook formulas: for two beads v_i -= (1 + eps) m_j/(m_i + m_j)
+/// v_n n (and symmetric), for an infinite partner v_i = v_j + (dv - v_n n) + u_n n
+/// (axis-aligned walls: v_k -> -eps v_k exactly).
 template <int Dim>
-bool collide(const CollisionRule& rule, bool elastic, const Vec<Dim>& n, CollisionBody<Dim> i,
-             CollisionBody<Dim> j, double min_separation_speed = 0.0) {
+[[gnu::always_inline]] inline double normal_impulse(double e, const Vec<Dim>& n,
+                                                    const Vec<Dim>& dv, double vn,
+                                                    const CollisionBody<Dim>& i,
+                                                    const CollisionBody<Dim>& j,
+                                                    double min_separation_speed, bool& raised) {
     Vec<Dim>& vi = *i.velocity;
     Vec<Dim>& vj = *j.velocity;
-    const Vec<Dim> dv = vi - vj;
-    const double vn = dot(dv, n);
-    if (!(vn < 0.0) && min_separation_speed == 0.0) return false;
-    const double e = elastic ? 1.0 : rule.restitution;
-    const bool rough = !elastic && rule.tangential != TangentialRule::smooth && Dim > 1;
-    // Tangential relative velocity at the contact point, before the collision.
-    Vec<Dim> gt{};
-    if (rough) {
-        Spin<Dim> lever_spin{};
-        for (std::size_t k = 0; k < lever_spin.size(); ++k)
-            lever_spin[k] = i.lever * (*i.spin)[k] + (j.spin ? j.lever * (*j.spin)[k] : 0.0);
-        gt = dv - spin_cross(lever_spin, n);
-        gt -= n * dot(gt, n);
-    }
-    // Normal part.
-    double jn = 0.0; // |J_n| [kg m/s]
-    bool raised = false;
     if (j.inv_mass > 0.0) {
         const double s = (1.0 + e) * vn / (i.mass + j.mass);
         for (int k = 0; k < Dim; ++k) {
             vi[k] -= s * j.mass * n[k];
             vj[k] += s * i.mass * n[k];
         }
-        jn = -s * i.mass * j.mass;
-    } else {
-        double u = e * std::max(-vn, 0.0);
-        if (u < min_separation_speed) {
-            u = min_separation_speed;
-            raised = true;
-        }
-        for (int k = 0; k < Dim; ++k) vi[k] = vj[k] + (dv[k] - vn * n[k]) + u * n[k];
-        jn = (u - vn) * i.mass;
+        return -s * i.mass * j.mass;
     }
-    if (!rough) return raised;
-    // Tangential impulse J_t = -(1 + beta) g_t / K_t, Walton's Coulomb limit.
+    double u = e * std::max(-vn, 0.0);
+    if (u < min_separation_speed) {
+        u = min_separation_speed;
+        raised = true;
+    }
+    for (int k = 0; k < Dim; ++k) vi[k] = vj[k] + (dv[k] - vn * n[k]) + u * n[k];
+    return (u - vn) * i.mass;
+}
+
+/// A rough collision (rule.tangential != smooth, not made elastic by the TC model) whose
+/// surfaces approach (or min_separation_speed > 0): the tangential relative velocity at the
+/// contact point before it, the normal part, then the tangential impulse
+/// J_t = -(1 + beta) g_t / K_t with Walton's Coulomb limit. Returns whether the separation
+/// speed was raised. (It computes dv and v_n itself, as collide() did before the smooth
+/// path was split off: the same expressions in the same function keep the compiler's
+/// contractions, and so the bits of rough runs, what they were.)
+template <int Dim>
+[[gnu::noinline]] bool collide_rough(const CollisionRule& rule, const Vec<Dim>& n,
+                                     CollisionBody<Dim> i, CollisionBody<Dim> j,
+                                     double min_separation_speed) {
+    const Vec<Dim> dv = *i.velocity - *j.velocity;
+    const double vn = dot(dv, n);
+    Spin<Dim> lever_spin{};
+    for (std::size_t k = 0; k < lever_spin.size(); ++k)
+        lever_spin[k] = i.lever * (*i.spin)[k] + (j.spin ? j.lever * (*j.spin)[k] : 0.0);
+    Vec<Dim> gt = dv - spin_cross(lever_spin, n);
+    gt -= n * dot(gt, n);
+    bool raised = false;
+    const double jn =
+        normal_impulse(rule.restitution, n, dv, vn, i, j, min_separation_speed, raised);
     const double gt_norm = norm(gt);
     if (!(gt_norm > 0.0)) return raised;
     const double kt = i.inv_mass + j.inv_mass + i.lever * i.lever * i.inv_inertia +
@@ -112,13 +119,39 @@ bool collide(const CollisionRule& rule, bool elastic, const Vec<Dim>& n, Collisi
     const Vec<Dim> Jt = gt * (-jt / gt_norm);
     // J_t acts on i at -a_i n, -J_t on j at +a_j n: both torques are -a (n x J_t).
     const Spin<Dim> nxj = lever_torque(n, Jt);
+    Vec<Dim>& vi = *i.velocity;
     for (int k = 0; k < Dim; ++k) vi[k] += Jt[k] * i.inv_mass;
     for (std::size_t k = 0; k < nxj.size(); ++k) (*i.spin)[k] -= i.lever * i.inv_inertia * nxj[k];
     if (j.inv_mass > 0.0) {
+        Vec<Dim>& vj = *j.velocity;
         for (int k = 0; k < Dim; ++k) vj[k] -= Jt[k] * j.inv_mass;
         for (std::size_t k = 0; k < nxj.size(); ++k)
             (*j.spin)[k] -= j.lever * j.inv_inertia * nxj[k];
     }
+    return raised;
+}
+
+} // namespace detail
+
+/// Applies a collision along the unit normal n (from j to i) if the surfaces approach
+/// (g_n < 0). elastic: the TC model fired (eps = 1, smooth). min_separation_speed [m/s]: the
+/// normal relative speed after the collision is at least this (the ED resting-speed rule for
+/// the plate; 0 otherwise); returns true if it had to be raised. A smooth collision is the
+/// normal part alone (detail::normal_impulse), inlined into the engine; a rough one is
+/// detail::collide_rough.
+template <int Dim>
+[[gnu::always_inline]] inline bool collide(const CollisionRule& rule, bool elastic,
+                                           const Vec<Dim>& n, CollisionBody<Dim> i,
+                                           CollisionBody<Dim> j,
+                                           double min_separation_speed = 0.0) {
+    const Vec<Dim> dv = *i.velocity - *j.velocity;
+    const double vn = dot(dv, n);
+    if (!(vn < 0.0) && min_separation_speed == 0.0) return false;
+    if (!elastic && rule.tangential != TangentialRule::smooth && Dim > 1)
+        return detail::collide_rough(rule, n, i, j, min_separation_speed);
+    bool raised = false;
+    (void)detail::normal_impulse(elastic ? 1.0 : rule.restitution, n, dv, vn, i, j,
+                                 min_separation_speed, raised);
     return raised;
 }
 

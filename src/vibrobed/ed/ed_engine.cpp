@@ -454,13 +454,20 @@ template <int Dim> Event EdEngine<Dim>::crossing_event(std::int32_t i, double t)
     const Bead& b = state_.beads[i];
     const double tau0 = t - b.t;
     const auto& c = state_.cell_coords[i];
-    Event e;
+    // The earliest exit so far, in locals (an Event updated face by face costs a fifth more).
+    double best = never;
+    int face = -1;
+    auto consider = [&](double tk, int f) {
+        if (tk < best) {
+            best = tk;
+            face = f;
+        }
+    };
     for (int k = 0; k < Dim - 1; ++k) {
         const double x = b.pos[k] + b.vel[k] * tau0;
         const double v = b.vel[k];
-        const double tk =
-            ed::linear_exit_time(x, v, grid.lower_face(k, c[k]), grid.upper_face(k, c[k]));
-        offer(e, tk, EventKind::Cell, i, 2 * k + (v > 0.0 ? 1 : 0));
+        consider(ed::linear_exit_time(x, v, grid.lower_face(k, c[k]), grid.upper_face(k, c[k])),
+                 2 * k + (v > 0.0 ? 1 : 0));
     }
     constexpr int Z = Dim - 1;
     const double z = ed::flight_height(b.pos.z(), b.vel.z(), g, tau0);
@@ -471,13 +478,18 @@ template <int Dim> Event EdEngine<Dim>::crossing_event(std::int32_t i, double t)
         // Without gravity the vertical motion is uniform: linear_exit_time gives the same
         // times to the bit as rise_time and fall_time with g = 0 (sqrt(vz^2) = |vz|
         // exactly), without their square roots.
-        offer(e, ed::linear_exit_time(z, vz, lo, hi), EventKind::Cell, i,
-              2 * Z + (vz > 0.0 ? 1 : 0));
+        consider(ed::linear_exit_time(z, vz, lo, hi), 2 * Z + (vz > 0.0 ? 1 : 0));
     } else {
-        if (hi != never) offer(e, ed::rise_time(z, vz, g, hi), EventKind::Cell, i, 2 * Z + 1);
-        if (lo != -never) offer(e, ed::fall_time(z, vz, g, lo), EventKind::Cell, i, 2 * Z);
+        if (hi != never) consider(ed::rise_time(z, vz, g, hi), 2 * Z + 1);
+        if (lo != -never) consider(ed::fall_time(z, vz, g, lo), 2 * Z);
     }
-    if (e.kind == EventKind::Cell) e.time += t;
+    Event e;
+    if (face >= 0) {
+        e.time = t + best;
+        e.kind = EventKind::Cell;
+        e.i = i;
+        e.j = face;
+    }
     return e;
 }
 
@@ -594,7 +606,7 @@ void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri
 }
 
 template <int Dim>
-void EdEngine<Dim>::boundary_candidates(std::int32_t i, double t, const Vec<Dim>& ri,
+[[gnu::always_inline]] inline void EdEngine<Dim>::boundary_candidates(std::int32_t i, double t, const Vec<Dim>& ri,
                                         const Vec<Dim>& vi, double horizon, Event& best) const {
     const auto& p = params_;
     const Bead& b = state_.beads[i];
