@@ -70,7 +70,7 @@ std::string default_sweep_dir(const std::string& sweep_file) {
     return fs::path(sweep_file).stem().string() + ".sweep";
 }
 
-int cmd_sweep(const SweepArgs& a) {
+int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     const SweepSpec spec = load_sweep_file(a.sweep_file);
     std::vector<PlannedRun> plan = plan_sweep(spec);
     const std::size_t total = plan.size();
@@ -92,6 +92,7 @@ int cmd_sweep(const SweepArgs& a) {
     o.jobs = a.jobs;
     o.use_store = !a.no_store;
     o.store_path = a.store;
+    o.cancel = cancel;
     const bool tty = !a.quiet && isatty(STDERR_FILENO);
     bool shown = false;
     auto progress = [&](const SweepProgress& p) {
@@ -110,8 +111,9 @@ int cmd_sweep(const SweepArgs& a) {
     const SweepReport r = run_sweep(plan, o, progress);
     if (shown) std::fprintf(stderr, "\n");
     std::cout << fmt::format("{} runs{}: {} already done, {} recovered from run directories, "
-                             "{} ran, {} failed\n",
-                             r.planned, shard_note, r.already_done, r.recovered, r.ran, r.failed);
+                             "{} ran, {} failed ({} of those that ran resumed from checkpoints)\n",
+                             r.planned, shard_note, r.already_done, r.recovered, r.ran, r.failed,
+                             r.resumed);
     std::cout << "results in " << o.out_dir
               << (o.use_store ? " (store " + store_path_for(o.out_dir, o.store_path) + ")" : "")
               << '\n';
@@ -202,7 +204,8 @@ int cmd_fit(const FitArgs& a) {
 
 } // namespace
 
-void add_analysis_commands(CLI::App& app, std::function<int()>& action) {
+void add_analysis_commands(CLI::App& app, std::function<int()>& action,
+                           const CancelToken* cancel) {
     auto sweep_args = std::make_shared<SweepArgs>();
     auto slurm_args = std::make_shared<SlurmArgs>();
     auto collect_args = std::make_shared<CollectArgs>();
@@ -254,14 +257,14 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action) {
     fit->add_flag("--collapse", fit_args->collapse, "fit y = C x^a x2^b");
     fit->add_flag("--json", fit_args->json, "print JSON");
 
-    sweep->callback([&action, sweep, slurm, collect, sweep_args, slurm_args, collect_args] {
+    sweep->callback([&action, sweep, slurm, collect, sweep_args, slurm_args, collect_args, cancel] {
         if (*slurm) action = [slurm_args] { return cmd_slurm(*slurm_args); };
         else if (*collect) action = [collect_args] { return cmd_collect(*collect_args); };
         else
-            action = [sweep_args] {
+            action = [sweep_args, cancel] {
                 if (sweep_args->sweep_file.empty())
                     throw InputError("sweep: a sweep file is required (or: sweep slurm, sweep collect)");
-                return cmd_sweep(*sweep_args);
+                return cmd_sweep(*sweep_args, cancel);
             };
         (void)sweep;
     });

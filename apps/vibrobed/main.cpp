@@ -1,11 +1,13 @@
-// vibrobed command line: argument parsing, exit codes, progress; everything else is in the
-// library. Exit status: 0 ok, 2 bad input (InputError, bad arguments), 3 physics breakdown
-// (SimulationError), 1 anything else.
+// vibrobed command line: argument parsing, exit codes, progress, signal handlers; everything
+// else is in the library. Exit status: 0 ok, 2 bad input (InputError, bad arguments), 3
+// physics breakdown (SimulationError), 128 + N stopped by signal N (SIGINT, SIGTERM,
+// SIGUSR1: the runs in flight saved their checkpoints), 1 anything else.
 #include "analysis_commands.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory.hpp"
+#include "vibrobed/io/checkpoint.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
@@ -17,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -29,6 +32,27 @@ namespace {
 
 using namespace vibrobed;
 namespace fs = std::filesystem;
+
+/// Set by SIGINT, SIGTERM and SIGUSR1; the runs watch it (core/cancel.hpp), finish the step
+/// or event in hand, checkpoint and stop.
+CancelToken stop_request;
+
+extern "C" void on_stop_signal(int sig) {
+    // A second SIGINT stops at once (the checkpoint of the first may be what takes long).
+    if (stop_request.requested()) {
+        if (sig == SIGINT) _exit(128 + SIGINT);
+        return;
+    }
+    stop_request.request(sig);
+}
+
+void install_stop_handlers() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    for (const int sig : {SIGINT, SIGTERM, SIGUSR1}) sigaction(sig, &sa, nullptr);
+}
 
 struct CommonArgs {
     std::string scenario;
@@ -114,16 +138,7 @@ std::string error_text(const std::optional<double>& e) {
     return e ? fmt::format("{:.1e}", *e) : std::string("n/a");
 }
 
-int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
-    const RunConfig c = load(a);
-    preflight(c);
-    if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
-    Progress progress(!quiet && isatty(STDERR_FILENO));
-    RunCallbacks cb;
-    cb.progress = [&](double f) { progress.update(f); };
-    const RunResult r = run_into_directory(c, out_dir, cb);
-    progress.finish();
-
+void print_result(const RunResult& r, const std::string& out_dir) {
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << '\n';
     const Observables& o = r.observables;
     std::cout << fmt::format("h_cm - h_cm0 = {:.4e} +- {} m  (h_cm = {:.4e} m at phase zero, "
@@ -140,7 +155,49 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
                              o.sigma ? fmt::format("{:.3g}", *o.sigma) : std::string("n/a"),
                              o.max_overlap_over_d, r.wall_seconds);
     std::cout << "results in " << out_dir << '\n';
-    return 0;
+}
+
+/// Runs into out_dir; a stop signal ends it with 128 + N after its checkpoint.
+int run_and_report(const RunConfig& c, const std::string& out_dir, bool quiet,
+                   const CheckpointFile* resume) {
+    Progress progress(!quiet && isatty(STDERR_FILENO));
+    RunCallbacks cb;
+    cb.progress = [&](double f) { progress.update(f); };
+    cb.cancel = &stop_request;
+    cb.resume = resume;
+    try {
+        const RunResult r = run_into_directory(c, out_dir, cb);
+        progress.finish();
+        print_result(r, out_dir);
+        return 0;
+    } catch (const Cancelled& e) {
+        progress.finish();
+        const fs::path dir(out_dir);
+        std::cerr << fmt::format("stopped by signal {}: the state is saved in {} and what was "
+                                 "measured so far in {}; continue with: vibrobed resume {}\n",
+                                 e.reason(), (dir / "checkpoint").string(),
+                                 (dir / "summary.partial.json").string(), out_dir);
+        return 128 + e.reason();
+    }
+}
+
+int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
+    const RunConfig c = load(a);
+    preflight(c);
+    if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
+    return run_and_report(c, out_dir, quiet, nullptr);
+}
+
+int cmd_resume(const std::string& dir, const std::vector<std::string>& sets, bool allow_other,
+               bool quiet) {
+    const std::string path = (fs::path(dir) / "checkpoint").string();
+    const CheckpointFile f = read_checkpoint_file(path);
+    for (const auto& d : check_checkpoint_machine(f, path, allow_other))
+        std::cerr << "warning: the checkpoint comes from another build or CPU (" << d
+                  << "): the run continues, but no longer bit for bit as it would have where "
+                     "it was written\n";
+    const RunConfig c = resume_config(f, sets, path);
+    return run_and_report(c, dir, quiet, &f);
 }
 
 int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
@@ -221,6 +278,18 @@ int main(int argc, char** argv) {
     run->add_option("--out", out_dir, "output directory (new or empty; default: a fresh "
                                       "<scenario>-<engine>.out[.N])");
     run->add_flag("--quiet", quiet, "no progress line");
+    std::string resume_dir;
+    std::vector<std::string> resume_sets;
+    bool resume_other = false, resume_quiet = false;
+    auto* resume = app.add_subcommand(
+        "resume", "continue a stopped run (or extend a finished one) from DIR/checkpoint, bit "
+                  "for bit");
+    resume->add_option("dir", resume_dir, "the run's output directory")->required();
+    resume->add_option("--set", resume_sets,
+                       "change run.measure_cycles (to extend the run) or an output.* key");
+    resume->add_flag("--allow-different-machine", resume_other,
+                     "continue a checkpoint from another build or CPU (no longer the same bits)");
+    resume->add_flag("--quiet", resume_quiet, "no progress line");
     auto* check = app.add_subcommand("check", "validate a scenario and print derived parameters");
     add_common(check, check_args);
     check->add_flag("--json", json, "print JSON");
@@ -248,7 +317,7 @@ int main(int argc, char** argv) {
     plot->add_flag("--linear", plot_linear, "linear axes (default log-log)");
 
     std::function<int()> analysis_action;
-    vibrobed::add_analysis_commands(app, analysis_action);
+    vibrobed::add_analysis_commands(app, analysis_action, &stop_request);
 
     try {
         app.parse(argc, argv);
@@ -262,8 +331,12 @@ int main(int argc, char** argv) {
         std::cerr << "error: " << e.what() << '\n';
         return 2;
     }
+    // The CLI, not the library, owns the process's signals.
+    install_stop_handlers();
+    paper_options.cancel = &stop_request;
     try {
         if (*run) return cmd_run(run_args, out_dir, quiet);
+        if (*resume) return cmd_resume(resume_dir, resume_sets, resume_other, resume_quiet);
         if (*check) return cmd_check(check_args, json);
         if (*paper) return cmd_paper(paper_figure, paper_options, paper_quiet);
         if (*plot) return cmd_plot(plot_dir, plot_x, plot_y, plot_where, plot_out, plot_linear);
@@ -274,6 +347,12 @@ int main(int argc, char** argv) {
     } catch (const vibrobed::SimulationError& e) {
         std::cerr << "simulation error: " << e.what() << '\n';
         return 3;
+    } catch (const vibrobed::Cancelled& e) {
+        // A sweep or figure: every run in flight saved its checkpoint; a rerun resumes them.
+        std::cerr << fmt::format("stopped by signal {}: the runs in flight saved their "
+                                 "checkpoints; run the same command again to continue\n",
+                                 e.reason());
+        return 128 + e.reason();
     } catch (const std::exception& e) {
         std::cerr << "internal error: " << e.what() << '\n';
         return 1;

@@ -7,6 +7,15 @@ target_include_directories(vibrobed_core INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(vibrobed_core INTERFACE cxx_std_20)
 configure_file(core/version.hpp.in ${PROJECT_BINARY_DIR}/generated/vibrobed/core/version.hpp @ONLY)
+# Recorded in checkpoints (io/checkpoint.hpp): what must match for a bit-exact resume.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _vibrobed_bt)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_vibrobed_bt}}" VIBROBED_BUILD_FLAGS)
+if(VIBROBED_HAS_MARCH_NATIVE)
+  set(VIBROBED_NATIVE_FLAG "-march=native")
+else()
+  set(VIBROBED_NATIVE_FLAG "")
+endif()
+configure_file(io/build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/vibrobed/io/build_info.hpp @ONLY)
 
 add_library(vibrobed_observe INTERFACE)
 target_link_libraries(vibrobed_observe INTERFACE vibrobed_core)
@@ -38,13 +47,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 add_library(vibrobed_io STATIC io/scenario_toml.cpp io/writers.cpp io/summary.cpp
                                io/trajectory.cpp io/trajectory_xyz.cpp io/trajectory_h5md.cpp
-                               io/trajectory_vtk.cpp
+                               io/trajectory_vtk.cpp io/checkpoint.cpp
                                io/scenario_document.cpp io/profile_table.cpp)
 target_link_libraries(vibrobed_io PUBLIC vibrobed_scenario vibrobed_observe nlohmann_json::nlohmann_json
                                   PRIVATE tomlplusplus::tomlplusplus fmt::fmt PkgConfig::HDF5)
 vibrobed_warnings(vibrobed_io)
 
-add_library(vibrobed_runner STATIC runner/run.cpp runner/run_output.cpp)
+add_library(vibrobed_runner STATIC runner/run.cpp runner/run_output.cpp runner/checkpoint.cpp)
 target_link_libraries(vibrobed_runner PUBLIC vibrobed_io vibrobed_md PRIVATE fmt::fmt)
 if(TARGET vibrobed_ed)
   target_link_libraries(vibrobed_runner PUBLIC vibrobed_ed)

@@ -3,6 +3,7 @@
 #include "vibrobed/analysis/run_directory.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
+#include "vibrobed/io/checkpoint.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/runner/run.hpp"
 
@@ -34,7 +35,22 @@ std::optional<RunRecord> finished_directory(const std::string& out_dir, const st
     }
 }
 
-RunRecord execute(const PlannedRun& p, const CancelToken* cancel) {
+/// The checkpoint of an interrupted run in its run directory, if there is one this build
+/// continues bit for bit (anything else: the run starts afresh).
+std::optional<CheckpointFile> usable_checkpoint(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return std::nullopt;
+    try {
+        CheckpointFile f = read_checkpoint_file(path);
+        if (!check_checkpoint_machine(f, path, true).empty()) return std::nullopt;
+        return f;
+    } catch (const InputError&) {
+        return std::nullopt;
+    }
+}
+
+RunRecord execute(const PlannedRun& p, const std::string& out_dir, const CancelToken* cancel,
+                  bool& resumed) {
     RunRecord r;
     r.run_id = p.run_id;
     r.engine = engine_name(p.config.engine);
@@ -45,6 +61,16 @@ RunRecord execute(const PlannedRun& p, const CancelToken* cancel) {
     r.started_at = utc_now_iso8601();
     RunCallbacks callbacks;
     callbacks.cancel = cancel;
+    // A run in flight saves its state in its run directory (every
+    // output.checkpoint_interval cycles or about every 10 minutes, and when cancelled); the
+    // next invocation of the sweep continues it from there.
+    const fs::path dir = run_directory_path(out_dir, p.run_id);
+    create_directories_durably(dir.string());
+    callbacks.checkpoint.path = (dir / "checkpoint").string();
+    callbacks.checkpoint.interval_cycles = p.config.output.checkpoint_interval;
+    const auto saved = usable_checkpoint(callbacks.checkpoint.path);
+    if (saved) callbacks.resume = &*saved;
+    resumed = saved.has_value();
     const RunResult result = run_scenario(p.config, callbacks);
     r.finished_at = utc_now_iso8601();
     r.summary = make_summary(p.config, result);
@@ -144,15 +170,22 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             const PlannedRun& p = *todo[k];
             std::string kind, message;
             try {
-                RunRecord r = execute(p, o.cancel);
+                bool resumed = false;
+                RunRecord r = execute(p, o.out_dir, o.cancel, resumed);
                 write_run_directory(o.out_dir, r);
+                // Complete: the checkpoint is no longer needed (a sweep never extends a run;
+                // more cycles are another run id).
+                std::error_code ec;
+                fs::remove(fs::path(run_directory_path(o.out_dir, p.run_id)) / "checkpoint", ec);
                 const std::lock_guard lock(mutex);
                 if (store) store->insert(r, "pool");
                 ++rep.ran;
+                if (resumed) ++rep.resumed;
                 finish(true);
                 continue;
             } catch (const Cancelled&) {
-                // Stopped on request: the run is not recorded (it reruns next time).
+                // Stopped on request: the run saved its checkpoint and is not recorded; the
+                // next invocation continues it from the checkpoint.
                 const std::lock_guard lock(mutex);
                 cancelled = true;
                 next = todo.size();

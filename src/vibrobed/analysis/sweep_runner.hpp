@@ -23,8 +23,11 @@ struct SweepOptions {
     bool use_store = true;
     /// The store file; empty = DIR/sweep.sqlite.
     std::string store_path;
-    /// When requested, the runs in progress stop (Cancelled) and no new run starts; runs
-    /// already committed stay. Not owned; may be null.
+    /// When requested, the runs in progress stop (Cancelled) after saving their state to
+    /// DIR/runs/<run_id>/checkpoint, and no new run starts; runs already committed stay.
+    /// The next invocation continues the interrupted runs from their checkpoints (a
+    /// checkpoint that is corrupt or from another build or CPU is ignored: that run starts
+    /// afresh). Not owned; may be null.
     const CancelToken* cancel = nullptr;
 };
 
@@ -47,6 +50,8 @@ struct SweepReport {
     /// finished them but was killed before its commit).
     std::size_t recovered = 0;
     std::size_t ran = 0;
+    /// Of the runs that ran: continued from the checkpoint of an interrupted invocation.
+    std::size_t resumed = 0;
     std::size_t failed = 0;
     /// "run_id: message" of each failed run.
     std::vector<std::string> failures;

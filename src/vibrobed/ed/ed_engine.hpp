@@ -57,6 +57,16 @@ template <int Dim> struct EdBead {
     std::uint64_t counter = 0; ///< collisions so far (stamps)
     std::int32_t next = -1;    ///< cell list links
     std::int32_t prev = -1;
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("pos", s.pos);
+        f("vel", s.vel);
+        f("t", s.t);
+        f("radius", s.radius);
+        f("counter", s.counter);
+        f("next", s.next);
+        f("prev", s.prev);
+    }
 };
 
 /// Event counters of the ED engine.
@@ -64,6 +74,17 @@ struct EdCounters {
     std::uint64_t pair = 0, wall = 0, plate = 0, cell = 0, recheck = 0, stale = 0;
     std::uint64_t tc_firings = 0, resting_bounces = 0;
     [[nodiscard]] std::uint64_t events() const { return pair + wall + plate + cell + recheck + stale; }
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("pair", s.pair);
+        f("wall", s.wall);
+        f("plate", s.plate);
+        f("cell", s.cell);
+        f("recheck", s.recheck);
+        f("stale", s.stale);
+        f("tc_firings", s.tc_firings);
+        f("resting_bounces", s.resting_bounces);
+    }
 };
 
 /// Everything fixed for a run.
@@ -119,6 +140,34 @@ template <int Dim> struct EdState {
     /// Events and time at the start of the current window of the resting-pile detector.
     std::uint64_t window_events = 0;
     double window_time = 0.0;
+
+    /// Every field, in order, as f(name, field): what a checkpoint saves and restores
+    /// (io/checkpoint.hpp). A field added above must be added here. The event queue's tree
+    /// is not a field: it is a function of the events inter and cross alone (ties go to the
+    /// smaller index), rebuilt exactly on restore.
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("time", s.time);
+        f("beads", s.beads);
+        f("spin", s.spin);
+        f("mass", s.mass);
+        f("t_last", s.t_last);
+        f("last_partner", s.last_partner);
+        f("last_partner_stamp", s.last_partner_stamp);
+        f("cell_coords", s.cell_coords);
+        f("cell_of", s.cell_of);
+        f("head", s.head);
+        f("inter", s.inter);
+        f("cross", s.cross);
+        f("original", s.original);
+        f("next_reorder", s.next_reorder);
+        f("collisions", s.collisions);
+        f("counters", s.counters);
+        f("max_overlap", s.max_overlap);
+        f("overflow_max", s.overflow_max);
+        f("overflow_now", s.overflow_now);
+        f("window_events", s.window_events);
+        f("window_time", s.window_time);
+    }
 };
 
 template <int Dim> class EdEngine {

@@ -41,6 +41,14 @@ struct Event {
     std::int32_t i = -1;
     std::int32_t j = -1;
     std::uint64_t stamp_j = 0;
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("time", s.time);
+        f("kind", s.kind);
+        f("i", s.i);
+        f("j", s.j);
+        f("stamp_j", s.stamp_j);
+    }
 };
 
 /// Indexed min-priority queue of one time [s] per bead (a 4-ary tournament tree).

@@ -35,6 +35,10 @@ struct OutputSpec {
     std::string trajectory = "xyz";
     /// Write the per-cycle time series.
     bool timeseries = true;
+    /// Save the run's state to DIR/checkpoint every this many cycles (transient and measured
+    /// together); 0: about every 10 minutes of wall time (runner/checkpoint.hpp). Always at
+    /// the end and when the run is stopped by a signal.
+    std::size_t checkpoint_interval = 0;
 };
 
 struct RunConfig {

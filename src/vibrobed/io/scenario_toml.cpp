@@ -449,7 +449,9 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         for (const auto& name : trajectory_format_names()) formats.emplace_back(name, name);
         c.output.trajectory = r.choice<std::string>("trajectory", formats.front().second, formats);
         c.output.timeseries = r.boolean("timeseries").value_or(true);
-        r.finish({"profile_bins", "profile_phases", "snapshot_interval", "trajectory", "timeseries"});
+        c.output.checkpoint_interval = r.count("checkpoint_interval", 0, 0);
+        r.finish({"profile_bins", "profile_phases", "snapshot_interval", "trajectory", "timeseries",
+                  "checkpoint_interval"});
     }
     top.finish({"engine", "seed", "dimension", "particles", "box", "gravity", "drive", "contact",
                 "md", "ed", "run", "output"});
@@ -582,7 +584,8 @@ nlohmann::json resolved_json(const RunConfig& c) {
                    {"profile_phases", c.output.profile_all_phases ? "all" : "zero"},
                    {"snapshot_interval", c.output.snapshot_interval},
                    {"trajectory", c.output.trajectory},
-                   {"timeseries", c.output.timeseries}};
+                   {"timeseries", c.output.timeseries},
+                   {"checkpoint_interval", c.output.checkpoint_interval}};
     return j;
 }
 

@@ -22,6 +22,11 @@ template <int Dim> struct NeighbourPair {
     std::uint32_t i = 0;
     std::uint32_t j = 0;
     Vec<Dim> shift{};
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("i", s.i);
+        f("j", s.j);
+        f("shift", s.shift);
+    }
 };
 
 template <int Dim> class CellList {

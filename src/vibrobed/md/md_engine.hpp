@@ -86,6 +86,29 @@ template <int Dim> struct MdState {
     CollisionCounts collisions;
     double max_overlap = 0.0;     ///< largest penetration since the last reset [m]
     double elastic_energy = 0.0;  ///< energy in the contacts at the last evaluation [J]
+
+    /// Every field, in order, as f(name, field): what a checkpoint saves and restores
+    /// (io/checkpoint.hpp). A field added above must be added here.
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("step", s.step);
+        f("r", s.r);
+        f("w", s.w);
+        f("acc", s.acc);
+        f("ang_acc", s.ang_acc);
+        f("plate_sin", s.plate_sin);
+        f("plate_cos", s.plate_cos);
+        f("plate_step", s.plate_step);
+        f("reference", s.reference);
+        f("pairs", s.pairs);
+        f("pair_contact", s.pair_contact);
+        f("pair_spring", s.pair_spring);
+        f("wall_contact", s.wall_contact);
+        f("wall_spring", s.wall_spring);
+        f("builds", s.builds);
+        f("collisions", s.collisions);
+        f("max_overlap", s.max_overlap);
+        f("elastic_energy", s.elastic_energy);
+    }
 };
 
 template <int Dim> class MdEngine {

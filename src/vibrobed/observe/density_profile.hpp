@@ -53,6 +53,15 @@ class DensityProfile {
     /// Upper end of the histogram [m].
     [[nodiscard]] double max_height() const { return max_height_; }
 
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("counts", s.counts_);
+        f("max_height", s.max_height_);
+        f("grow", s.grow_);
+        f("total", s.total_);
+        f("outside", s.outside_);
+    }
+
   private:
     void double_range() {
         const std::size_t n = counts_.size();

@@ -22,6 +22,12 @@ struct CollisionCounts {
     friend CollisionCounts operator-(CollisionCounts a, const CollisionCounts& b) {
         return {a.pair - b.pair, a.wall - b.wall, a.plate - b.plate};
     }
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("pair", s.pair);
+        f("wall", s.wall);
+        f("plate", s.plate);
+    }
 };
 
 /// Running diagnostics of an engine (cumulative since construction).

@@ -16,6 +16,14 @@ struct RotationSample {
     double rotational_temperature = 0.0;   ///< T_rot = (1/N) sum I |w|^2 / D_rot [J]
     double mean_spin = 0.0;                ///< (1/N) sum w (2D; 3D: its z component) [1/s]
     double mean_square_spin = 0.0;         ///< (1/N) sum |w|^2 [1/s^2]
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("rotational_energy", s.rotational_energy);
+        f("translational_temperature", s.translational_temperature);
+        f("rotational_temperature", s.rotational_temperature);
+        f("mean_spin", s.mean_spin);
+        f("mean_square_spin", s.mean_square_spin);
+    }
 };
 
 /// The rotational observables of a snapshot; spins absent (empty) count as zero. D_rot = 1

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace vibrobed {
@@ -44,6 +45,17 @@ struct CycleRecord {
     double potential_energy = 0.0; ///< E_pot = sum m g z [J] at phase zero
     CollisionCounts collisions;    ///< collisions during the cycle that ends here
     double max_overlap = 0.0;      ///< largest penetration seen so far [m]
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("cycle", s.cycle);
+        f("time", s.time);
+        f("com_height", s.com_height);
+        f("cycle_mean_height", s.cycle_mean_height);
+        f("kinetic_energy", s.kinetic_energy);
+        f("potential_energy", s.potential_energy);
+        f("collisions", s.collisions);
+        f("max_overlap", s.max_overlap);
+    }
 };
 
 struct Measurement {
@@ -98,40 +110,117 @@ inline void throw_if_cancelled(const CancelToken* cancel) {
     if (cancel && cancel->requested()) throw Cancelled(cancel->reason());
 }
 
-/// Runs the protocol on any engine. on_frame(snapshot, cycle) is called at phase zero of
-/// every snapshot_interval-th measurement cycle (and at its start); on_progress(fraction)
-/// after every cycle, transient included. The cancel token (may be null) is checked before
-/// every transient cycle and every sample: once requested, sample() throws Cancelled and
-/// the engine is left at the last time it was advanced to.
-template <Engine E, class OnFrame, class OnProgress>
-Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
-                   OnProgress&& on_progress, const CancelToken* cancel = nullptr) {
+/// Where the protocol stands and what it has accumulated: with the engine's state, all a
+/// checkpoint needs to continue the measurement bit for bit (io/checkpoint.hpp). Updated
+/// only after whole cycles of the transient and whole samples of the measurement.
+struct SamplerState {
+    std::uint64_t transient_done = 0; ///< transient cycles completed
+    bool measuring = false;           ///< the measurement has begun (c0 and the overlap set)
+    std::uint64_t next_sample = 0;    ///< index k of the next measurement sample
+    /// Sample next_sample has closed its cycle already (a finished run stops there; a run
+    /// extended to more cycles takes the sample again and opens the next cycle with it).
+    bool cycle_closed = false;
+    double transient_max_overlap = 0.0; ///< [m]
+    CollisionCounts c0, c_prev;         ///< engine counts at the start, at the last cycle end
+    std::vector<double> h0_series, hmean_series; ///< [m]
+    double sum_ek = 0.0, sum_ep = 0.0, sum_el = 0.0, sum_v2 = 0.0;
+    RotationSample sum_rot;
+    CycleRecord rec;        ///< the cycle being measured
+    double cycle_sum = 0.0; ///< sum of h_cm over its samples so far [m]
+    DensityProfile profile{100, 0.02, true};
+    std::uint64_t samples = 0;
+    std::vector<CycleRecord> cycles;
+
+    /// Measured cycles completed.
+    [[nodiscard]] std::size_t measured_cycles() const { return cycles.size(); }
+
+    /// Every field, in order (checkpoints). A field added above must be added here.
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("transient_done", s.transient_done);
+        f("measuring", s.measuring);
+        f("next_sample", s.next_sample);
+        f("cycle_closed", s.cycle_closed);
+        f("transient_max_overlap", s.transient_max_overlap);
+        f("c0", s.c0);
+        f("c_prev", s.c_prev);
+        f("h0_series", s.h0_series);
+        f("hmean_series", s.hmean_series);
+        f("sum_ek", s.sum_ek);
+        f("sum_ep", s.sum_ep);
+        f("sum_el", s.sum_el);
+        f("sum_v2", s.sum_v2);
+        f("sum_rot", s.sum_rot);
+        f("rec", s.rec);
+        f("cycle_sum", s.cycle_sum);
+        f("profile", s.profile);
+        f("samples", s.samples);
+        f("cycles", s.cycles);
+    }
+};
+
+/// The measurement so far (complete once every sample is taken). collisions_now: the
+/// engine's collision counts now.
+inline Measurement measurement_of(const SamplerState& st, const SamplingPlan& plan,
+                                  const CollisionCounts& collisions_now) {
+    Measurement m;
+    m.profile = st.profile;
+    m.transient_max_overlap = st.transient_max_overlap;
+    m.samples = static_cast<std::size_t>(st.samples);
+    m.cycles = st.cycles;
+    const double ns = m.samples ? static_cast<double>(m.samples) : 1.0;
+    m.kinetic_energy = st.sum_ek / ns;
+    m.potential_energy = st.sum_ep / ns;
+    m.elastic_energy = st.sum_el / ns;
+    m.mean_square_speed = st.sum_v2 / ns;
+    m.rotation = {st.sum_rot.rotational_energy / ns, st.sum_rot.translational_temperature / ns,
+                  st.sum_rot.rotational_temperature / ns, st.sum_rot.mean_spin / ns,
+                  st.sum_rot.mean_square_spin / ns};
+    // Errors stay unknown (nullopt) with fewer than min_blocks_for_error measured cycles.
+    m.com_height_phase0 = block_average(st.h0_series);
+    m.com_height_mean = block_average(st.hmean_series);
+    if (st.measuring) m.collisions = collisions_now - st.c0;
+    m.measured_time = static_cast<double>(st.cycles.size()) * plan.period;
+    return m;
+}
+
+/// Runs the protocol on any engine from where st stands (a fresh SamplerState: from the
+/// start) to its end. on_frame(snapshot, cycle) is called at phase zero of every
+/// snapshot_interval-th measurement cycle (and at its start); on_progress(fraction) after
+/// every cycle, transient included; on_cycle(st) after every whole cycle, when st and the
+/// engine may be saved (transient: at the cycle's end; measurement: after the phase-zero
+/// sample that opens the next cycle). The cancel token (may be null) is checked before
+/// every transient cycle and every sample: once requested, Cancelled is thrown and st
+/// describes where the engine was last advanced to (every completed sample in it).
+template <Engine E, class OnFrame, class OnProgress, class OnCycle>
+void sample_from(E& engine, const SamplingPlan& plan, SamplerState& st, OnFrame&& on_frame,
+                 OnProgress&& on_progress, OnCycle&& on_cycle,
+                 const CancelToken* cancel = nullptr) {
     const double T = plan.period;
     const std::size_t S = plan.samples_per_cycle;
     const std::size_t total_cycles = plan.transient_cycles + plan.measure_cycles;
-    for (std::size_t c = 1; c <= plan.transient_cycles; ++c) {
+    while (st.transient_done < plan.transient_cycles) {
         throw_if_cancelled(cancel);
+        const std::size_t c = static_cast<std::size_t>(st.transient_done) + 1;
         engine.advance_to(static_cast<double>(c) * T);
+        st.transient_done = c;
         on_progress(static_cast<double>(c) / static_cast<double>(total_cycles));
+        on_cycle(static_cast<const SamplerState&>(st));
     }
-    Measurement m;
-    m.profile = DensityProfile(plan.profile_bins, plan.profile_initial_height, true);
-    // The largest penetration is reported for the measurement alone (the transient from the
-    // initial packing can hit harder than the steady state); engines that track it reset it.
-    m.transient_max_overlap = engine.stats().max_overlap;
-    if constexpr (requires { engine.reset_peak_overlap(); }) engine.reset_peak_overlap();
-    const CollisionCounts c0 = engine.stats().collisions;
-    CollisionCounts c_prev = c0;
-    std::vector<double> h0_series;
-    std::vector<double> hmean_series;
-    h0_series.reserve(plan.measure_cycles);
-    hmean_series.reserve(plan.measure_cycles);
-    double sum_ek = 0.0, sum_ep = 0.0, sum_el = 0.0, sum_v2 = 0.0;
-    RotationSample sum_rot;
-    CycleRecord rec;
-    double cycle_sum = 0.0;
+    if (!st.measuring) {
+        st.profile = DensityProfile(plan.profile_bins, plan.profile_initial_height, true);
+        // The largest penetration is reported for the measurement alone (the transient from
+        // the initial packing can hit harder than the steady state); engines that track it
+        // reset it.
+        st.transient_max_overlap = engine.stats().max_overlap;
+        if constexpr (requires { engine.reset_peak_overlap(); }) engine.reset_peak_overlap();
+        st.c0 = engine.stats().collisions;
+        st.c_prev = st.c0;
+        st.h0_series.reserve(plan.measure_cycles);
+        st.hmean_series.reserve(plan.measure_cycles);
+        st.measuring = true;
+    }
     const std::size_t n_samples = plan.measure_cycles * S;
-    for (std::size_t k = 0; k <= n_samples; ++k) {
+    for (std::size_t k = static_cast<std::size_t>(st.next_sample); k <= n_samples; ++k) {
         // Sample k is at t0 + k T / S; k = n_samples closes the last cycle (phase zero).
         const std::size_t cycle = k / S;
         const std::size_t j = k % S;
@@ -142,64 +231,71 @@ Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
         const double h = com_height(snap);
         const double ek = kinetic_energy(snap);
         const double ep = potential_energy(snap, plan.gravity);
+        const bool framed = plan.snapshot_interval > 0 && cycle % plan.snapshot_interval == 0;
         if (j == 0) {
-            if (k > 0) {
+            const bool reopened = st.cycle_closed;
+            if (k > 0 && !reopened) {
                 // Close the previous cycle.
-                rec.cycle_mean_height = cycle_sum / static_cast<double>(S);
-                hmean_series.push_back(rec.cycle_mean_height);
+                st.rec.cycle_mean_height = st.cycle_sum / static_cast<double>(S);
+                st.hmean_series.push_back(st.rec.cycle_mean_height);
                 const auto stats = engine.stats();
-                rec.collisions = stats.collisions - c_prev;
-                c_prev = stats.collisions;
-                rec.max_overlap = stats.max_overlap;
-                m.cycles.push_back(rec);
-                on_progress(static_cast<double>(plan.transient_cycles + cycle) /
-                            static_cast<double>(total_cycles));
+                st.rec.collisions = stats.collisions - st.c_prev;
+                st.c_prev = stats.collisions;
+                st.rec.max_overlap = stats.max_overlap;
+                st.cycles.push_back(st.rec);
             }
             if (k == n_samples) {
                 // The closing phase-zero instant belongs to no further cycle.
-                if (plan.snapshot_interval > 0 && cycle % plan.snapshot_interval == 0)
-                    on_frame(snap, cycle);
+                if (framed && !reopened) on_frame(snap, cycle);
+                st.next_sample = k;
+                st.cycle_closed = true;
+                if (k > 0 && !reopened)
+                    on_progress(static_cast<double>(plan.transient_cycles + cycle) /
+                                static_cast<double>(total_cycles));
                 break;
             }
-            rec = CycleRecord{};
-            rec.cycle = cycle;
-            rec.time = t;
-            rec.com_height = h;
-            rec.kinetic_energy = ek;
-            rec.potential_energy = ep;
-            cycle_sum = 0.0;
-            h0_series.push_back(h);
-            if (plan.snapshot_interval > 0 && cycle % plan.snapshot_interval == 0)
-                on_frame(snap, cycle);
+            st.cycle_closed = false;
+            st.rec = CycleRecord{};
+            st.rec.cycle = cycle;
+            st.rec.time = t;
+            st.rec.com_height = h;
+            st.rec.kinetic_energy = ek;
+            st.rec.potential_energy = ep;
+            st.cycle_sum = 0.0;
+            st.h0_series.push_back(h);
+            if (framed && !reopened) on_frame(snap, cycle);
         }
-        cycle_sum += h;
-        if (j == 0 || plan.profile_all_phases) m.profile.add(snap);
-        sum_ek += ek;
-        sum_ep += ep;
-        sum_el += snap.elastic_energy;
-        sum_v2 += mean_square_speed(snap);
+        st.cycle_sum += h;
+        if (j == 0 || plan.profile_all_phases) st.profile.add(snap);
+        st.sum_ek += ek;
+        st.sum_ep += ep;
+        st.sum_el += snap.elastic_energy;
+        st.sum_v2 += mean_square_speed(snap);
         const RotationSample rot = rotation_sample(snap);
-        sum_rot.rotational_energy += rot.rotational_energy;
-        sum_rot.translational_temperature += rot.translational_temperature;
-        sum_rot.rotational_temperature += rot.rotational_temperature;
-        sum_rot.mean_spin += rot.mean_spin;
-        sum_rot.mean_square_spin += rot.mean_square_spin;
-        ++m.samples;
+        st.sum_rot.rotational_energy += rot.rotational_energy;
+        st.sum_rot.translational_temperature += rot.translational_temperature;
+        st.sum_rot.rotational_temperature += rot.rotational_temperature;
+        st.sum_rot.mean_spin += rot.mean_spin;
+        st.sum_rot.mean_square_spin += rot.mean_square_spin;
+        ++st.samples;
+        st.next_sample = k + 1;
+        if (j == 0) {
+            if (k > 0)
+                on_progress(static_cast<double>(plan.transient_cycles + cycle) /
+                            static_cast<double>(total_cycles));
+            on_cycle(static_cast<const SamplerState&>(st));
+        }
     }
-    const double ns = m.samples ? static_cast<double>(m.samples) : 1.0;
-    m.kinetic_energy = sum_ek / ns;
-    m.potential_energy = sum_ep / ns;
-    m.elastic_energy = sum_el / ns;
-    m.mean_square_speed = sum_v2 / ns;
-    m.rotation = {sum_rot.rotational_energy / ns, sum_rot.translational_temperature / ns,
-                  sum_rot.rotational_temperature / ns, sum_rot.mean_spin / ns,
-                  sum_rot.mean_square_spin / ns};
-    // Errors stay unknown (nullopt) with fewer than min_blocks_for_error measured cycles.
-    m.com_height_phase0 = block_average(h0_series);
-    m.com_height_mean = block_average(hmean_series);
-    m.collisions = engine.stats().collisions - c0;
-    m.measured_time = static_cast<double>(plan.measure_cycles) * T;
-    return m;
+}
+
+/// Runs the whole protocol on any engine and returns the measurement (sample_from from the
+/// start, without saving).
+template <Engine E, class OnFrame, class OnProgress>
+Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
+                   OnProgress&& on_progress, const CancelToken* cancel = nullptr) {
+    SamplerState st;
+    sample_from(engine, plan, st, on_frame, on_progress, [](const SamplerState&) {}, cancel);
+    return measurement_of(st, plan, engine.stats().collisions);
 }
 
 } // namespace vibrobed

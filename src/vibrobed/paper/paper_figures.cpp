@@ -148,6 +148,7 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
     SweepOptions so;
     so.out_dir = o.out_dir;
     so.jobs = o.jobs;
+    so.cancel = o.cancel;
     const std::size_t total = plan.size();
     const auto report = run_sweep(plan, so, [&](const SweepProgress& p) {
         if (progress) progress(total - p.to_run + p.finished + p.failed, total);

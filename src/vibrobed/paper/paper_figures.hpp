@@ -2,6 +2,8 @@
 // `vibrobed paper figN`: the series of the paper's Tables I and II (and the ED series of
 // Figs. 2(b), 4(b)), run as sweeps into one resumable results store, fitted, and drawn with
 // the paper's axes. docs/reproduction.md describes each figure and compares the numbers.
+#include "vibrobed/core/cancel.hpp"
+
 #include <cstddef>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -17,6 +19,9 @@ struct PaperOptions {
     bool quick = false;
     /// Worker threads (0 = all cores).
     std::size_t jobs = 0;
+    /// When requested, every run in flight checkpoints and the figure stops with Cancelled
+    /// (rerunning resumes them). Not owned; may be null.
+    const CancelToken* cancel = nullptr;
 };
 
 struct PaperResult {

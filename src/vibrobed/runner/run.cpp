@@ -2,6 +2,7 @@
 
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
+#include "vibrobed/io/checkpoint.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/md/md_engine.hpp"
 #include "vibrobed/observe/com_height.hpp"
@@ -13,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <optional>
 
 namespace vibrobed {
 namespace {
@@ -30,22 +32,6 @@ double initial_speed_bound_of(const RunConfig& c) {
 
 double beads_per_layer_of(const Scenario& s) {
     return beads_per_layer(s.box.width, s.particles.diameter, s.box.periodic_sides());
-}
-
-template <class E>
-void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, RunResult& out) {
-    auto on_frame = [&](const auto& snap, std::size_t cycle) {
-        if constexpr (E::dim == 2)
-            if (cb.frame) cb.frame(snap, cycle);
-    };
-    auto on_progress = [&](double f) {
-        if (cb.progress) cb.progress(f);
-    };
-    // The engines check the token inside their loops too (whole steps or events).
-    if constexpr (requires { engine.set_cancel_token(cb.cancel); }) engine.set_cancel_token(cb.cancel);
-    out.measurement = sample(engine, sampling_plan(c), on_frame, on_progress, cb.cancel);
-    out.stats = engine.stats();
-    out.final_state = engine.snapshot();
 }
 
 /// The observables of summary.json from the measurement (docs/FORMATS.md).
@@ -201,38 +187,11 @@ void preflight(const RunConfig& c) {
     (void)build_initial_state<2>(c.scenario);
 }
 
-RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
-    const auto start = std::chrono::steady_clock::now();
-    c.scenario.validate();
-    if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
-    RunResult out;
-    out.derived = derived_parameters(c);
-    const auto init = build_initial_state<2>(c.scenario);
-    std::optional<std::uint64_t> events;
-    if (c.engine == EngineKind::md) {
-        const MdOptions o = resolved_md_options(c);
-        const double tcmin = md_min_contact_time(c.scenario, initial_speed_bound(init, c.scenario.gravity));
-        if (o.timestep > tcmin / 40.0)
-            out.warnings.push_back(fmt::format(
-                "time step {:.3g} s exceeds t_c/40 = {:.3g} s (the paper's bound)", o.timestep,
-                tcmin / 40.0));
-        MdEngine<2> engine(c.scenario, o, init);
-        run_engine(engine, c, cb, out);
-    } else {
-#ifdef VIBROBED_HAVE_ED
-        EdEngine<2> engine(c.scenario, c.ed, init);
-        run_engine(engine, c, cb, out);
-        events = engine.events();
-#else
-        throw InputError("engine = \"ed\": this build has no event-driven engine");
-#endif
-    }
-    out.wall_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (events && out.wall_seconds > 0.0)
-        out.events_per_wall_second = static_cast<double>(*events) / out.wall_seconds;
+namespace {
 
-    out.observables = observables_of(c, out.measurement, out.stats, init.size());
+/// Observables, diagnostics and warnings of a result whose measurement and stats are set.
+void complete_result(const RunConfig& c, std::size_t beads, RunResult& out) {
+    out.observables = observables_of(c, out.measurement, out.stats, beads);
     out.diagnostics.engine = c.engine;
     out.diagnostics.counters = out.stats.extra;
     out.diagnostics.collisions_total_run = out.stats.collisions;
@@ -251,7 +210,133 @@ RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
             "epsilon no longer describes the dissipation (the paper keeps sigma > 2)",
             *sigma));
     for (const auto& w : out.stats.warnings) out.warnings.push_back(w);
+}
+
+using Clock = std::chrono::steady_clock;
+
+/// Runs the protocol on an engine from sampler state st, saving checkpoints as cb says.
+/// init and timestep go into every checkpoint; wall_before is the run time of earlier
+/// invocations [s].
+template <class E, int D>
+void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const ParticleState<D>& init,
+                double timestep, SamplerState& st, Clock::time_point start, double wall_before,
+                RunResult& out) {
+    auto on_frame = [&](const auto& snap, std::size_t cycle) {
+        if constexpr (E::dim == 2)
+            if (cb.frame) cb.frame(snap, cycle);
+    };
+    auto on_progress = [&](double f) {
+        if (cb.progress) cb.progress(f);
+    };
+    auto wall = [&] {
+        return wall_before + std::chrono::duration<double>(Clock::now() - start).count();
+    };
+    // The engines check the token inside their loops too (whole steps or events).
+    if constexpr (requires { engine.set_cancel_token(cb.cancel); }) engine.set_cancel_token(cb.cancel);
+    const SamplingPlan plan = sampling_plan(c);
+    const CheckpointPolicy& policy = cb.checkpoint;
+    auto last_save = Clock::now();
+    std::size_t last_saved_cycles = static_cast<std::size_t>(-1);
+    auto save = [&](const SamplerState& s) {
+        if (policy.path.empty()) return;
+        write_checkpoint_file(policy.path,
+                              {run_checkpoint_header(c, s, engine.time()),
+                               encode_run_payload(init, timestep, engine.state(), s, wall())});
+        last_save = Clock::now();
+        last_saved_cycles = static_cast<std::size_t>(s.transient_done) + s.cycles.size();
+    };
+    auto on_cycle = [&](const SamplerState& s) {
+        if (policy.path.empty()) return;
+        const std::size_t done = static_cast<std::size_t>(s.transient_done) + s.cycles.size();
+        if (done == last_saved_cycles) return;
+        const bool due = policy.interval_cycles > 0
+                             ? done % policy.interval_cycles == 0
+                             : std::chrono::duration<double>(Clock::now() - last_save).count() >=
+                                   policy.wall_interval;
+        if (due) save(s);
+    };
+    auto fill = [&](RunResult& r) {
+        r.measurement = measurement_of(st, plan, engine.stats().collisions);
+        r.stats = engine.stats();
+        r.final_state = engine.snapshot();
+        r.transient_cycles_done = static_cast<std::size_t>(st.transient_done);
+        r.measure_cycles_done = st.cycles.size();
+        r.complete = st.cycle_closed && st.next_sample == plan.measure_cycles * plan.samples_per_cycle;
+        r.wall_seconds = wall();
+        if constexpr (requires { engine.events(); })
+            if (r.wall_seconds > 0.0)
+                r.events_per_wall_second = static_cast<double>(engine.events()) / r.wall_seconds;
+    };
+    try {
+        sample_from(engine, plan, st, on_frame, on_progress, on_cycle, cb.cancel);
+    } catch (const Cancelled&) {
+        // The engine stopped after a whole step or event and st holds every whole sample:
+        // together they continue the run exactly.
+        save(st);
+        if (cb.interrupted) {
+            RunResult partial = out;
+            fill(partial);
+            complete_result(c, init.size(), partial);
+            cb.interrupted(partial);
+        }
+        throw;
+    }
+    save(st); // at the end: a finished run can be extended
+    fill(out);
+}
+
+/// run_scenario in D dimensions.
+template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
+    const auto start = Clock::now();
+    RunResult out;
+    out.derived = derived_parameters(c);
+    const std::string where = cb.checkpoint.path.empty() ? "checkpoint" : cb.checkpoint.path;
+    if (cb.resume && cb.resume->header.value("dimension", 0) != D)
+        throw InputError(where + ": a checkpoint of another dimension");
+    if (cb.resume && cb.resume->header.value("engine", std::string()) != engine_name(c.engine))
+        throw InputError(where + ": a checkpoint of the other engine");
+    if (c.engine == EngineKind::md) {
+        std::optional<RunPayload<D, MdState<D>>> saved;
+        if (cb.resume) saved = decode_run_payload<D, MdState<D>>(cb.resume->payload, where);
+        const ParticleState<D> init = saved ? saved->init : build_initial_state<D>(c.scenario);
+        MdOptions o = resolved_md_options(c);
+        // The step of the run being continued (the same value on the same build).
+        if (saved) o.timestep = saved->timestep;
+        const double tcmin = md_min_contact_time(c.scenario, initial_speed_bound(init, c.scenario.gravity));
+        if (o.timestep > tcmin / 40.0)
+            out.warnings.push_back(fmt::format(
+                "time step {:.3g} s exceeds t_c/40 = {:.3g} s (the paper's bound)", o.timestep,
+                tcmin / 40.0));
+        SamplerState st = saved ? std::move(saved->sampler) : SamplerState{};
+        const double wall_before = saved ? saved->wall_seconds : 0.0;
+        MdEngine<D> engine = saved ? MdEngine<D>(c.scenario, o, init, std::move(saved->engine))
+                                   : MdEngine<D>(c.scenario, o, init);
+        run_engine(engine, c, cb, init, o.timestep, st, start, wall_before, out);
+        complete_result(c, init.size(), out);
+    } else {
+#ifdef VIBROBED_HAVE_ED
+        std::optional<RunPayload<D, EdState<D>>> saved;
+        if (cb.resume) saved = decode_run_payload<D, EdState<D>>(cb.resume->payload, where);
+        const ParticleState<D> init = saved ? saved->init : build_initial_state<D>(c.scenario);
+        SamplerState st = saved ? std::move(saved->sampler) : SamplerState{};
+        const double wall_before = saved ? saved->wall_seconds : 0.0;
+        EdEngine<D> engine = saved ? EdEngine<D>(c.scenario, c.ed, init, std::move(saved->engine))
+                                   : EdEngine<D>(c.scenario, c.ed, init);
+        run_engine(engine, c, cb, init, 0.0, st, start, wall_before, out);
+        complete_result(c, init.size(), out);
+#else
+        throw InputError("engine = \"ed\": this build has no event-driven engine");
+#endif
+    }
     return out;
+}
+
+} // namespace
+
+RunResult run_scenario(const RunConfig& c, const RunCallbacks& cb) {
+    c.scenario.validate();
+    if (c.scenario.dim != 2) throw InputError("dimension: only 2 is available");
+    return run_in<2>(c, cb);
 }
 
 Summary make_summary(const RunConfig& c, const RunResult& r) {

@@ -9,6 +9,7 @@
 #include "vibrobed/observe/observables.hpp"
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/observe/snapshot.hpp"
+#include "vibrobed/runner/checkpoint.hpp"
 
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,8 @@
 
 namespace vibrobed {
 
+struct RunResult;
+
 struct RunCallbacks {
     /// Fraction of the run done, after every cycle. May throw (e.g. Cancelled) to stop the
     /// run; the exception propagates out of run_scenario.
@@ -28,6 +31,15 @@ struct RunCallbacks {
     /// Checked between samples (and by the engines inside their loops): once requested,
     /// the run stops with Cancelled. Not owned; may be null.
     const CancelToken* cancel = nullptr;
+    /// Where and how often the run's state is saved (runner/checkpoint.hpp): at the cycle
+    /// ends the policy picks, when the run stops with Cancelled, and at its end.
+    CheckpointPolicy checkpoint;
+    /// Continue from this checkpoint (read_checkpoint_file; the configuration from
+    /// resume_config) instead of starting afresh. Not owned; may be null.
+    const CheckpointFile* resume = nullptr;
+    /// Called with what was measured so far when the run stops with Cancelled (after the
+    /// checkpoint is written), before Cancelled propagates.
+    std::function<void(const RunResult&)> interrupted;
 };
 
 /// A snapshot of any dimension (the runner dispatches on Scenario::dim once).
@@ -50,6 +62,9 @@ struct RunResult {
     double wall_seconds = 0.0;
     /// ED: events per second of wall time [1/s] (timing); nullopt for MD.
     std::optional<double> events_per_wall_second;
+    /// Where the protocol stands: complete, or (in RunCallbacks::interrupted) how far it got.
+    std::size_t transient_cycles_done = 0, measure_cycles_done = 0;
+    bool complete = true;
 };
 
 /// Everything that can fail before a run starts (validation, building the initial state:

@@ -12,7 +12,8 @@ namespace vibrobed {
 RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
                              const RunCallbacks& callbacks) {
     namespace fs = std::filesystem;
-    prepare_output_directory(out_dir);
+    // A resumed run continues in its own directory; a new one needs a new or empty one.
+    if (!callbacks.resume) prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
     const fs::path dir(out_dir);
     std::unique_ptr<TrajectoryWriter<2>> trajectory;
@@ -22,6 +23,16 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
     cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
         if (trajectory) trajectory->write(s, cycle);
         if (callbacks.frame) callbacks.frame(s, cycle);
+    };
+    if (cb.checkpoint.path.empty()) {
+        cb.checkpoint.path = (dir / "checkpoint").string();
+        cb.checkpoint.interval_cycles = c.output.checkpoint_interval;
+    }
+    cb.interrupted = [&](const RunResult& partial) {
+        // What was measured so far; summary.json keeps its meaning (a complete run).
+        write_file_atomic((dir / "summary.partial.json").string(),
+                          partial_summary_json(c, partial).dump(2) + "\n");
+        if (callbacks.interrupted) callbacks.interrupted(partial);
     };
     RunResult r = run_scenario(c, cb);
     write_file_atomic((dir / "profile.csv").string(), profile_csv(r.measurement, scenario_json));
@@ -33,7 +44,20 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
     if (trajectory) trajectory->commit();
     // Last: a directory with summary.json is complete.
     write_file_atomic((dir / "summary.json").string(), summary_json(c, r).dump(2) + "\n");
+    // A partial summary of an earlier interruption is superseded.
+    std::error_code ec;
+    if (fs::remove(dir / "summary.partial.json", ec)) sync_path(out_dir);
     return r;
+}
+
+nlohmann::json partial_summary_json(const RunConfig& c, const RunResult& r) {
+    nlohmann::json j = summary_json(c, r);
+    j["complete"] = false;
+    j["progress"] = {{"transient_cycles_done", r.transient_cycles_done},
+                     {"measure_cycles_done", r.measure_cycles_done},
+                     {"transient_cycles", c.run.transient_cycles},
+                     {"measure_cycles", c.run.measure_cycles}};
+    return j;
 }
 
 } // namespace vibrobed

@@ -19,6 +19,14 @@ template <int Dim> struct ParticleState {
     std::vector<double> diameter;
     std::vector<double> mass;
     [[nodiscard]] std::size_t size() const { return position.size(); }
+    /// The fields for checkpoints (io/checkpoint.hpp).
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("position", s.position);
+        f("velocity", s.velocity);
+        f("spin", s.spin);
+        f("diameter", s.diameter);
+        f("mass", s.mass);
+    }
 };
 
 /// Builds the initial state: diameters from RngStream::diameters, positions from the

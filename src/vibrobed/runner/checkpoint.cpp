@@ -1,0 +1,103 @@
+#include "vibrobed/runner/checkpoint.hpp"
+
+#include "vibrobed/core/error.hpp"
+#include "vibrobed/io/scenario_document.hpp"
+#include "vibrobed/io/scenario_toml.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+
+namespace vibrobed {
+namespace {
+
+/// The key of an override "key=value" (spaces around the key dropped).
+std::pair<std::string, std::string> split_override(const std::string& o) {
+    const auto eq = o.find('=');
+    auto trim = [](std::string s) {
+        const auto a = s.find_first_not_of(" \t");
+        const auto b = s.find_last_not_of(" \t");
+        return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+    };
+    if (eq == std::string::npos) return {trim(o), ""};
+    return {trim(o.substr(0, eq)), trim(o.substr(eq + 1))};
+}
+
+/// The resolved scenario without the keys a resume may change.
+nlohmann::json fixed_part(nlohmann::json j) {
+    if (j.contains("run") && j["run"].is_object()) j["run"].erase("measure_cycles");
+    j.erase("output");
+    return j;
+}
+
+} // namespace
+
+nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st, double time) {
+    nlohmann::json h;
+    h["format"] = "vibrobed checkpoint";
+    h["identity"] = checkpoint_build_identity();
+    h["engine"] = engine_name(c.engine);
+    h["dimension"] = c.scenario.dim;
+    h["scenario"] = resolved_json(c);
+    std::error_code ec;
+    const auto cwd = std::filesystem::current_path(ec);
+    h["base_dir"] = ec ? std::string(".") : cwd.string();
+    const bool complete = st.cycle_closed && st.next_sample == c.run.measure_cycles * c.run.samples_per_cycle;
+    h["progress"] = {{"transient_cycles_done", st.transient_done},
+                     {"measure_cycles_done", st.cycles.size()},
+                     {"measuring", st.measuring},
+                     {"time", time},
+                     {"complete", complete}};
+    return h;
+}
+
+bool resume_may_change(const std::string& key) {
+    return key == "run.measure_cycles" || key.rfind("output.", 0) == 0;
+}
+
+RunConfig resume_config(const CheckpointFile& f, const std::vector<std::string>& overrides,
+                        const std::string& where) {
+    const auto& h = f.header;
+    if (!h.contains("scenario") || !h["scenario"].is_object() || !h.contains("progress"))
+        throw InputError(where + ": not a usable checkpoint (no scenario in its header)");
+    const bool measuring = h["progress"].value("measuring", false);
+    for (const auto& o : overrides) {
+        const auto [key, value] = split_override(o);
+        if (!resume_may_change(key))
+            throw InputError(key, value,
+                             "a resumed run keeps its scenario; only run.measure_cycles and "
+                             "output.* may change");
+        if (measuring && (key == "output.profile_bins" || key == "output.profile_phases"))
+            throw InputError(key, value,
+                             "the measurement has begun with the checkpoint's profile; it cannot "
+                             "change on resume");
+    }
+    const ScenarioDocument doc =
+        ScenarioDocument::from_json(h["scenario"], h.value("base_dir", std::string(".")));
+    RunConfig c = doc.config(overrides);
+    if (fixed_part(resolved_json(c)) != fixed_part(h["scenario"]))
+        throw InputError(where + ": this build resolves the checkpoint's scenario differently "
+                                 "(another version); resume it with the build that wrote it");
+    const auto done = h["progress"].value("measure_cycles_done", std::uint64_t{0});
+    if (c.run.measure_cycles < done)
+        throw InputError("run.measure_cycles", fmt::format("{}", c.run.measure_cycles),
+                         fmt::format("the checkpoint has measured {} cycles already; a resume "
+                                     "can only keep or extend the measurement",
+                                     done));
+    return c;
+}
+
+std::vector<std::string> check_checkpoint_machine(const CheckpointFile& f, const std::string& where,
+                                                  bool allow) {
+    const auto diffs =
+        checkpoint_identity_differences(f.header.value("identity", nlohmann::json::object()));
+    if (diffs.empty() || allow) return diffs;
+    std::string list;
+    for (const auto& d : diffs) list += (list.empty() ? "" : "; ") + d;
+    throw InputError(fmt::format(
+        "{}: written by another build or kind of CPU ({}), so the resumed run would not be the "
+        "same bits as the uninterrupted one; resume it where it was written, or pass "
+        "--allow-different-machine to continue anyway",
+        where, list));
+}
+
+} // namespace vibrobed

@@ -1,0 +1,240 @@
+// Signals and `vibrobed resume` on real processes (docs/reliability.md): SIGTERM to a running
+// `vibrobed run` (MD and ED) exits 143 after writing the checkpoint and summary.partial.json,
+// and `resume` then gives the files of the run that was never stopped; SIGTERM to a sweep
+// exits 143 and the rerun continues its runs from their checkpoints to the store of an
+// uninterrupted sweep; damaged or foreign checkpoints are refused with exit 2 and nothing is
+// overwritten.
+#include "vibrobed/io/checkpoint.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using namespace vibrobed;
+
+namespace {
+
+std::string bed(const std::string& engine) {
+    return R"(seed = 4
+engine = ")" + engine + R"("
+[particles]
+count = 24
+diameter = 1e-3
+[box]
+width = 8e-3
+[drive]
+frequency = 50.0
+acceleration = 8.0
+[contact]
+restitution = 0.9
+contact_time = 5e-5
+[ed]
+tc_model = true
+[run]
+transient_cycles = 10
+measure_cycles = 40
+samples_per_cycle = 4
+[output]
+checkpoint_interval = 1
+)";
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+nlohmann::json untimed_summary(const fs::path& p) {
+    auto j = nlohmann::json::parse(slurp(p));
+    j.erase("wall_seconds");
+    j.erase("events_per_wall_second");
+    return j;
+}
+
+/// Starts the CLI with args, stdout and stderr to LOG.
+pid_t start(const std::vector<std::string>& args, const fs::path& log) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        std::vector<char*> argv;
+        std::string cli = VIBROBED_CLI;
+        argv.push_back(cli.data());
+        std::vector<std::string> copy = args;
+        for (auto& a : copy) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        execv(cli.c_str(), argv.data());
+        _exit(127);
+    }
+    return pid;
+}
+
+int wait_status(pid_t pid) {
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+int run_cli(const std::vector<std::string>& args, const fs::path& log) {
+    return wait_status(start(args, log));
+}
+
+/// Waits until path exists (the first checkpoint: the run is under way) or the process ended.
+bool wait_for(const fs::path& path, pid_t pid) {
+    for (int k = 0; k < 60000; ++k) {
+        if (fs::exists(path)) return true;
+        int raw = 0;
+        if (waitpid(pid, &raw, WNOHANG) == pid) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+}
+
+class ResumeCli : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("vibrobed_resume_cli_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+                std::to_string(getpid()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    fs::path write(const std::string& name, const std::string& text) {
+        const auto p = dir_ / name;
+        std::ofstream(p) << text;
+        return p;
+    }
+    std::string log(const fs::path& p) const { return slurp(p); }
+
+    void sigterm_then_resume(const std::string& engine) {
+        const auto sc = write(engine + ".toml", bed(engine));
+        const fs::path ref = dir_ / "ref", cut = dir_ / "cut";
+        ASSERT_EQ(run_cli({"run", sc.string(), "--out", ref.string(), "--quiet"}, dir_ / "ref.log"), 0)
+            << log(dir_ / "ref.log");
+        const pid_t pid = start({"run", sc.string(), "--out", cut.string(), "--quiet"}, dir_ / "cut.log");
+        ASSERT_TRUE(wait_for(cut / "checkpoint", pid)) << log(dir_ / "cut.log");
+        kill(pid, SIGTERM);
+        ASSERT_EQ(wait_status(pid), 128 + SIGTERM) << log(dir_ / "cut.log");
+        EXPECT_TRUE(fs::exists(cut / "summary.partial.json"));
+        EXPECT_FALSE(fs::exists(cut / "summary.json"));
+        const auto partial = nlohmann::json::parse(slurp(cut / "summary.partial.json"));
+        EXPECT_FALSE(partial["complete"].get<bool>());
+        ASSERT_EQ(run_cli({"resume", cut.string(), "--quiet"}, dir_ / "resume.log"), 0)
+            << log(dir_ / "resume.log");
+        EXPECT_EQ(slurp(cut / "final.csv"), slurp(ref / "final.csv"));
+        EXPECT_EQ(slurp(cut / "profile.csv"), slurp(ref / "profile.csv"));
+        EXPECT_EQ(slurp(cut / "timeseries.csv"), slurp(ref / "timeseries.csv"));
+        EXPECT_EQ(untimed_summary(cut / "summary.json"), untimed_summary(ref / "summary.json"));
+        EXPECT_FALSE(fs::exists(cut / "summary.partial.json"));
+    }
+    fs::path dir_;
+};
+
+TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunMd) { sigterm_then_resume("md"); }
+TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunEd) { sigterm_then_resume("ed"); }
+
+TEST_F(ResumeCli, DamagedOrForeignCheckpointsAreRefusedAndNothingIsOverwritten) {
+    std::string text = bed("ed");
+    text.replace(text.find("measure_cycles = 40"), 19, "measure_cycles = 4");
+    const auto sc = write("bed.toml", text);
+    const fs::path run = dir_ / "run";
+    ASSERT_EQ(run_cli({"run", sc.string(), "--out", run.string(), "--quiet"}, dir_ / "run.log"), 0)
+        << log(dir_ / "run.log");
+    const std::string good = slurp(run / "checkpoint");
+    auto files = [&] {
+        std::map<std::string, std::string> m;
+        for (const auto& e : fs::directory_iterator(run)) m[e.path().filename().string()] = slurp(e.path());
+        return m;
+    };
+    for (const std::string& bad : {good.substr(0, good.size() / 2),
+                                   good.substr(0, good.size() - 3) + std::string("xyz")}) {
+        std::ofstream(run / "checkpoint", std::ios::binary | std::ios::trunc) << bad;
+        const auto before = files();
+        EXPECT_EQ(run_cli({"resume", run.string(), "--set", "run.measure_cycles=8", "--quiet"},
+                          dir_ / "bad.log"),
+                  2);
+        EXPECT_NE(log(dir_ / "bad.log").find("not a usable checkpoint"), std::string::npos)
+            << log(dir_ / "bad.log");
+        EXPECT_EQ(files(), before);
+    }
+    // A checkpoint from another CPU: refused, then continued on request with a warning.
+    CheckpointFile f = decode_checkpoint_file(good, "good");
+    f.header["identity"]["machine"]["libc"] = "glibc 0.1";
+    write_checkpoint_file((run / "checkpoint").string(), f);
+    const auto before = files();
+    EXPECT_EQ(run_cli({"resume", run.string(), "--quiet"}, dir_ / "foreign.log"), 2);
+    EXPECT_NE(log(dir_ / "foreign.log").find("--allow-different-machine"), std::string::npos)
+        << log(dir_ / "foreign.log");
+    EXPECT_EQ(files(), before);
+    EXPECT_EQ(run_cli({"resume", run.string(), "--allow-different-machine", "--set",
+                       "run.measure_cycles=6", "--quiet"},
+                      dir_ / "allowed.log"),
+              0)
+        << log(dir_ / "allowed.log");
+    EXPECT_NE(log(dir_ / "allowed.log").find("warning: the checkpoint comes from another build"),
+              std::string::npos);
+    EXPECT_EQ(nlohmann::json::parse(slurp(run / "summary.json"))["scenario"]["run"]["measure_cycles"], 6);
+    // Only run.measure_cycles and output.* may change.
+    EXPECT_EQ(run_cli({"resume", run.string(), "--set", "contact.restitution=0.5", "--quiet"},
+                      dir_ / "physics.log"),
+              2);
+}
+
+TEST_F(ResumeCli, SigtermToASweepThenRerunContinuesItsRuns) {
+    std::string base = bed("md");
+    write("bed.toml", base);
+    const auto sweep = write("s.toml", R"(base = "bed.toml"
+engines = ["md"]
+[vary]
+"drive.acceleration" = [6.0, 9.0]
+)");
+    const fs::path ref = dir_ / "ref.sweep", cut = dir_ / "cut.sweep";
+    ASSERT_EQ(run_cli({"sweep", sweep.string(), "--out", ref.string(), "--jobs", "2", "--quiet"},
+                      dir_ / "ref.log"),
+              0)
+        << log(dir_ / "ref.log");
+    const pid_t pid =
+        start({"sweep", sweep.string(), "--out", cut.string(), "--jobs", "2", "--quiet"}, dir_ / "cut.log");
+    // Wait for a checkpoint in some run directory.
+    bool seen = false;
+    for (int k = 0; k < 30000 && !seen; ++k) {
+        std::error_code ec;
+        if (fs::is_directory(cut / "runs", ec))
+            for (const auto& e : fs::directory_iterator(cut / "runs", ec))
+                if (fs::exists(e.path() / "checkpoint")) seen = true;
+        if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    ASSERT_TRUE(seen) << log(dir_ / "cut.log");
+    kill(pid, SIGTERM);
+    ASSERT_EQ(wait_status(pid), 128 + SIGTERM) << log(dir_ / "cut.log");
+    ASSERT_EQ(run_cli({"sweep", sweep.string(), "--out", cut.string(), "--jobs", "2"}, dir_ / "rerun.log"), 0)
+        << log(dir_ / "rerun.log");
+    EXPECT_EQ(log(dir_ / "rerun.log").find("(0 of those"), std::string::npos)
+        << log(dir_ / "rerun.log");
+    std::size_t compared = 0;
+    for (const auto& e : fs::directory_iterator(ref / "runs")) {
+        const fs::path other = cut / "runs" / e.path().filename();
+        EXPECT_EQ(slurp(other / "final.csv"), slurp(e.path() / "final.csv"));
+        EXPECT_EQ(untimed_summary(other / "summary.json"), untimed_summary(e.path() / "summary.json"));
+        EXPECT_FALSE(fs::exists(other / "checkpoint"));
+        ++compared;
+    }
+    EXPECT_EQ(compared, 2u);
+}
+
+} // namespace
