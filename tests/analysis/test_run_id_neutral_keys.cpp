@@ -55,13 +55,16 @@ TEST(RunIdNeutralKeys, ScenariosThatDoNotSetThemKeepTheirFormerIds) {
         R"({"output":{"profile_bins":100,"profile_phases":"zero","snapshot_interval":0,"timeseries":true},"seed":3})");
     EXPECT_EQ(make_run_id(former, "md", "0.1.0"), "69b5521c937cf8db");
     EXPECT_EQ(make_run_id(former, "md", "0.1.0"), legacy_id(former, "md", "0.1.0"));
-    // Today's resolved scenario adds output.trajectory = "xyz"; its id is that of the same
-    // scenario without the key, i.e. the id a store made before the key existed holds.
+    // Today's resolved scenario adds output.trajectory = "xyz" and
+    // output.checkpoint_interval = 0; its id is that of the same scenario without the keys,
+    // i.e. the id a store made before the keys existed holds.
     const auto c = parse_scenario(kBed);
     json resolved = resolved_json(c);
     ASSERT_EQ(resolved["output"]["trajectory"], "xyz");
+    ASSERT_EQ(resolved["output"]["checkpoint_interval"], 0);
     json before = resolved;
     before["output"].erase("trajectory");
+    before["output"].erase("checkpoint_interval");
     EXPECT_EQ(make_run_id(resolved, "md", version), legacy_id(before, "md", version));
 }
 
@@ -70,6 +73,7 @@ TEST(RunIdNeutralKeys, TrajectoryFormatAndFrameIntervalDoNotChangeTheId) {
     EXPECT_EQ(id, id_of({"output.trajectory=\"h5md\""}));
     EXPECT_EQ(id, id_of({"output.trajectory=\"vtk\"", "output.snapshot_interval=7"}));
     EXPECT_EQ(id, id_of({"output.snapshot_interval=1"}));
+    EXPECT_EQ(id, id_of({"output.checkpoint_interval=3"}));
     // Keys that change the results or what is stored do change it.
     EXPECT_NE(id, id_of({"seed=4"}));
     EXPECT_NE(id, id_of({"output.timeseries=false"}));

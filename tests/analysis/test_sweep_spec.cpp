@@ -178,6 +178,11 @@ TEST(Slurm, TaskCountAndScript) {
     EXPECT_NE(s.find("\n#SBATCH --array=0-2\n"), std::string::npos);
     EXPECT_NE(s.find("\n#SBATCH --cpus-per-task=2\n"), std::string::npos);
     EXPECT_NE(s.find("\n#SBATCH --time=01:00:00\n"), std::string::npos);
+    // Preemption: requeued tasks append to their logs; SIGUSR1 two minutes before the limit.
+    EXPECT_NE(s.find("\n#SBATCH --requeue\n"), std::string::npos);
+    EXPECT_NE(s.find("\n#SBATCH --open-mode=append\n"), std::string::npos);
+    EXPECT_NE(s.find("\n#SBATCH --signal=B:USR1@120\n"), std::string::npos);
+    EXPECT_NE(s.find("scontrol requeue"), std::string::npos);
     EXPECT_NE(s.find("'/opt/vb/bin/vibrobed' sweep '/home/u/my sweep.toml' --shard "
                      "\"${SLURM_ARRAY_TASK_ID}/3\" --out '/scratch/u/out' --no-store"),
               std::string::npos);

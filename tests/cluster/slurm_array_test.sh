@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # A sweep run as a real Slurm job array (single node: munged, slurmctld and slurmd started
 # here with a private configuration, ports and socket) gives the same store content as the
-# local worker pool: same run ids, identical observables apart from the timing fields.
+# local worker pool: same run ids, identical observables apart from the timing fields. Then
+# a task requeued while it runs (`scontrol requeue`, as on preemption) checkpoints its runs
+# on SIGTERM, resumes them when it starts again, and stores what an uninterrupted sweep does.
 # Usage: slurm_array_test.sh VIBROBED_CLI
 set -euo pipefail
 cli=$1
@@ -115,4 +117,51 @@ assert sorted(a) == sorted(b), "run ids differ between the Slurm array and the l
 for rid in a:
     assert a[rid] == b[rid], f"run {rid} differs between the Slurm array and the local pool"
 print("OK: the Slurm array and the local pool stored the same 8 runs")
+PY
+
+# Requeue while running: 2 runs of ~10 s each in one task.
+sed -e 's/measure_cycles = 10/measure_cycles = 300/' base.toml > base2.toml
+printf '[output]\ncheckpoint_interval = 50\n' >> base2.toml
+cat > sweep2.toml <<'TOML'
+base = "base2.toml"
+engines = ["md"]
+[vary]
+"drive.acceleration" = [6.0, 9.0]
+TOML
+"$cli" sweep slurm sweep2.toml --out requeue --tasks 1 >/dev/null
+jobid=$(sbatch --parsable requeue/sweep.sbatch)
+jobid=${jobid%%;*}
+for _ in $(seq 1 1200); do
+  ls requeue/runs/*/checkpoint >/dev/null 2>&1 && break
+  sleep 0.1
+done
+ls requeue/runs/*/checkpoint >/dev/null 2>&1 || { echo "FAIL: no checkpoint appeared"; cat requeue/slurm/* || true; exit 1; }
+scontrol requeue "${jobid}_0"
+# Requeued jobs wait for their begin time; allow for it.
+for _ in $(seq 1 600); do
+  [ -z "$(squeue -h -j "$jobid" 2>/dev/null)" ] && break
+  sleep 1
+done
+[ -z "$(squeue -h -j "$jobid" 2>/dev/null)" ] || { echo "FAIL: the requeued task did not finish"; squeue; exit 1; }
+grep -q "stopped by signal 15" requeue/slurm/*.err || { echo "FAIL: the task was not stopped by SIGTERM"; cat requeue/slurm/*; exit 1; }
+grep -Eq "\(([1-9][0-9]*) of those that ran resumed from checkpoints\)" requeue/slurm/*.out \
+  || { echo "FAIL: the requeued task did not resume from checkpoints"; cat requeue/slurm/*; exit 1; }
+"$cli" sweep collect requeue >/dev/null
+"$cli" sweep sweep2.toml --out requeue-local --jobs 2 --quiet >/dev/null
+python3 - requeue requeue-local <<'PY'
+import json, os, sys
+def load(d):
+    out = {}
+    for rid in sorted(os.listdir(os.path.join(d, "runs"))):
+        s = json.load(open(os.path.join(d, "runs", rid, "summary.json")))
+        for k in ("wall_seconds", "events_per_wall_second"):
+            s.pop(k, None)
+        final = open(os.path.join(d, "runs", rid, "final.csv")).read()
+        out[rid] = (s, final)
+    return out
+a, b = load(sys.argv[1]), load(sys.argv[2])
+assert len(a) == 2 and sorted(a) == sorted(b), "run ids differ after the requeue"
+for rid in a:
+    assert a[rid] == b[rid], f"run {rid} differs after the requeue from the uninterrupted sweep"
+print("OK: the requeued task resumed its runs and stored the same 2 runs as an uninterrupted sweep")
 PY

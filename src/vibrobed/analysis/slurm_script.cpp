@@ -39,14 +39,38 @@ std::string slurm_script(const SlurmOptions& o) {
     s += fmt::format("#SBATCH --cpus-per-task={}\n", o.cpus_per_task);
     s += fmt::format("#SBATCH --output={}/slurm/%A_%a.out\n", o.out_dir);
     s += fmt::format("#SBATCH --error={}/slurm/%A_%a.err\n", o.out_dir);
+    // Preemption and the time limit: the task may be requeued (by Slurm on preemption or
+    // `scontrol requeue`, by itself before the time limit); its logs are appended to.
+    s += "#SBATCH --requeue\n";
+    s += "#SBATCH --open-mode=append\n";
+    s += "#SBATCH --signal=B:USR1@120\n";
     for (const auto& opt : o.sbatch_options) s += fmt::format("#SBATCH {}\n", opt);
-    s += "set -euo pipefail\n";
+    s += "set -uo pipefail\n";
     s += "# Shard i/n runs the sweep points whose index mod n == i; --no-store: only\n";
     s += "# DIR/runs/<run_id>/ is written, never the SQLite file.\n";
-    s += fmt::format("exec {} sweep {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{}\" --out {} --no-store "
-                     "--jobs \"${{SLURM_CPUS_PER_TASK:-{}}}\" --quiet\n",
+    s += "# A stop signal (SIGTERM on preemption or requeue; SIGUSR1 two minutes before the time\n";
+    s += "# limit, from --signal) makes every run in flight save DIR/runs/<run_id>/checkpoint and\n";
+    s += "# the sweep exit with 128 + the signal number; the requeued task runs this script\n";
+    s += "# again, which skips the finished runs and resumes the others from their checkpoints.\n";
+    s += fmt::format("{} sweep {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{}\" --out {} --no-store "
+                     "--jobs \"${{SLURM_CPUS_PER_TASK:-{}}}\" --quiet &\n",
                      shell_quote(o.executable), shell_quote(o.sweep_file), n,
                      shell_quote(o.out_dir), o.cpus_per_task);
+    s += "pid=$!\n";
+    s += "trap 'kill -USR1 \"$pid\" 2>/dev/null' USR1\n";
+    s += "trap 'kill -TERM \"$pid\" 2>/dev/null' TERM\n";
+    s += "# wait returns early when a trapped signal arrives: wait until the sweep has exited.\n";
+    s += "status=0\n";
+    s += "while true; do\n";
+    s += "  wait \"$pid\"\n";
+    s += "  status=$?\n";
+    s += "  kill -0 \"$pid\" 2>/dev/null || break\n";
+    s += "done\n";
+    s += "# Stopped before the time limit (SIGUSR1): continue in a new allocation.\n";
+    s += "if [ \"$status\" -eq 138 ]; then\n";
+    s += "  scontrol requeue \"${SLURM_JOB_ID}\"\n";
+    s += "fi\n";
+    s += "exit \"$status\"\n";
     return s;
 }
 
