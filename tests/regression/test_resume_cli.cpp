@@ -46,6 +46,7 @@ measure_cycles = 40
 samples_per_cycle = 4
 [output]
 checkpoint_interval = 1
+snapshot_interval = 5
 )";
 }
 
@@ -139,6 +140,8 @@ class ResumeCli : public ::testing::Test {
         EXPECT_EQ(slurp(cut / "final.csv"), slurp(ref / "final.csv"));
         EXPECT_EQ(slurp(cut / "profile.csv"), slurp(ref / "profile.csv"));
         EXPECT_EQ(slurp(cut / "timeseries.csv"), slurp(ref / "timeseries.csv"));
+        // The trajectory continues from the frames written before the stop.
+        EXPECT_EQ(slurp(cut / "snapshots.xyz"), slurp(ref / "snapshots.xyz"));
         EXPECT_EQ(untimed_summary(cut / "summary.json"), untimed_summary(ref / "summary.json"));
         EXPECT_FALSE(fs::exists(cut / "summary.partial.json"));
     }
@@ -189,6 +192,18 @@ TEST_F(ResumeCli, DamagedOrForeignCheckpointsAreRefusedAndNothingIsOverwritten) 
     EXPECT_NE(log(dir_ / "allowed.log").find("warning: the checkpoint comes from another build"),
               std::string::npos);
     EXPECT_EQ(nlohmann::json::parse(slurp(run / "summary.json"))["scenario"]["run"]["measure_cycles"], 6);
+    // The extended trajectory: frames at cycles 0 and 5 (the second from the extension).
+    const std::string xyz = slurp(run / "snapshots.xyz");
+    std::size_t frames = 0;
+    for (std::size_t at = xyz.find("cycle="); at != std::string::npos; at = xyz.find("cycle=", at + 1))
+        ++frames;
+    EXPECT_EQ(frames, 2u);
+    // A trajectory format a resume cannot continue is refused before anything runs.
+    EXPECT_EQ(run_cli({"resume", run.string(), "--allow-different-machine", "--set",
+                       "output.trajectory=\"h5md\"", "--quiet"},
+                      dir_ / "h5md.log"),
+              2)
+        << log(dir_ / "h5md.log");
     // Only run.measure_cycles and output.* may change.
     EXPECT_EQ(run_cli({"resume", run.string(), "--set", "contact.restitution=0.5", "--quiet"},
                       dir_ / "physics.log"),

@@ -4,6 +4,7 @@
 #include "vibrobed/io/writers.hpp"
 
 #include <fmt/format.h>
+#include <sstream>
 #include <stdexcept>
 
 namespace vibrobed {
@@ -13,6 +14,59 @@ XyzWriter<Dim>::XyzWriter(std::string path, TrajectoryInfo info)
     : path_(std::move(path)), out_(path_ + ".tmp", std::ios::binary | std::ios::trunc),
       info_(std::move(info)) {
     if (!out_) throw std::runtime_error(fmt::format("cannot write {}.tmp", path_));
+}
+
+namespace {
+
+/// The first `frames` frames of an extended-XYZ file's text (a frame: the bead count N, a
+/// comment line, N bead lines).
+std::string first_frames(const std::string& text, std::size_t frames, const std::string& path) {
+    std::size_t at = 0;
+    for (std::size_t f = 0; f < frames; ++f) {
+        const std::size_t eol = text.find('\n', at);
+        if (eol == std::string::npos)
+            throw std::runtime_error(fmt::format("{}: {} frames expected, {} found", path, frames, f));
+        const std::size_t n = std::stoul(text.substr(at, eol - at));
+        at = eol + 1;
+        for (std::size_t line = 0; line < n + 1; ++line) {
+            const std::size_t e = text.find('\n', at);
+            if (e == std::string::npos)
+                throw std::runtime_error(fmt::format("{}: frame {} is truncated", path, f));
+            at = e + 1;
+        }
+    }
+    return text.substr(0, at);
+}
+
+std::string slurp_if_exists(const std::string& path, bool& found) {
+    std::ifstream in(path, std::ios::binary);
+    found = static_cast<bool>(in);
+    std::ostringstream ss;
+    if (found) ss << in.rdbuf();
+    return ss.str();
+}
+
+} // namespace
+
+template <int Dim>
+XyzWriter<Dim>::XyzWriter(std::string path, TrajectoryInfo info, std::size_t keep_frames)
+    : path_(std::move(path)), info_(std::move(info)) {
+    std::string kept;
+    if (keep_frames > 0) {
+        bool found = false;
+        std::string text = slurp_if_exists(path_ + ".tmp", found);
+        std::string from = path_ + ".tmp";
+        if (!found) {
+            text = slurp_if_exists(path_, found);
+            from = path_;
+        }
+        if (!found) throw std::runtime_error(fmt::format("{}: the trajectory to continue is missing", path_));
+        kept = first_frames(text, keep_frames, from);
+    }
+    out_.open(path_ + ".tmp", std::ios::binary | std::ios::trunc);
+    if (!out_) throw std::runtime_error(fmt::format("cannot write {}.tmp", path_));
+    out_ << kept;
+    frames_ = keep_frames;
 }
 
 template <int Dim> void XyzWriter<Dim>::write(const Snapshot<Dim>& s, std::size_t cycle) {

@@ -15,6 +15,11 @@ template <int Dim> class XyzWriter final : public TrajectoryWriter<Dim> {
   public:
     /// Writes to path.tmp until commit().
     XyzWriter(std::string path, TrajectoryInfo info);
+    /// Continues a trajectory (a resumed run): the first keep_frames frames of path.tmp (an
+    /// interrupted run's) or else of path (a finished run being extended) are kept, any
+    /// later ones dropped, and new frames follow them. Throws std::runtime_error when the
+    /// file holds fewer frames.
+    XyzWriter(std::string path, TrajectoryInfo info, std::size_t keep_frames);
     void write(const Snapshot<Dim>& s, std::size_t cycle) override;
     void commit() override;
     [[nodiscard]] std::size_t frames() const override { return frames_; }

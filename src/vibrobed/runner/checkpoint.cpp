@@ -42,7 +42,17 @@ nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st,
     const auto cwd = std::filesystem::current_path(ec);
     h["base_dir"] = ec ? std::string(".") : cwd.string();
     const bool complete = st.cycle_closed && st.next_sample == c.run.measure_cycles * c.run.samples_per_cycle;
-    h["progress"] = {{"transient_cycles_done", st.transient_done},
+    // Trajectory frames the sampler has handed out so far: one at phase zero of every
+    // snapshot_interval-th measured cycle opened, and one at the closing instant of a
+    // finished run.
+    std::uint64_t frames = 0;
+    const std::uint64_t every = c.output.snapshot_interval, per = c.run.samples_per_cycle;
+    if (every > 0) {
+        if (st.next_sample > 0) frames = (st.next_sample - 1) / per / every + 1;
+        if (st.cycle_closed && (st.next_sample / per) % every == 0) ++frames;
+    }
+    h["progress"] = {{"trajectory_frames", frames},
+                     {"transient_cycles_done", st.transient_done},
                      {"measure_cycles_done", st.cycles.size()},
                      {"measuring", st.measuring},
                      {"time", time},
@@ -77,6 +87,11 @@ RunConfig resume_config(const CheckpointFile& f, const std::vector<std::string>&
     if (fixed_part(resolved_json(c)) != fixed_part(h["scenario"]))
         throw InputError(where + ": this build resolves the checkpoint's scenario differently "
                                  "(another version); resume it with the build that wrote it");
+    if (h["progress"].value("trajectory_frames", std::uint64_t{0}) > 0 &&
+        c.output.snapshot_interval > 0 && c.output.trajectory != "xyz")
+        throw InputError("output.trajectory", "\"" + c.output.trajectory + "\"",
+                         "a resumed run continues only an xyz trajectory; resume with "
+                         "output.snapshot_interval = 0, or run again");
     const auto done = h["progress"].value("measure_cycles_done", std::uint64_t{0});
     if (c.run.measure_cycles < done)
         throw InputError("run.measure_cycles", fmt::format("{}", c.run.measure_cycles),

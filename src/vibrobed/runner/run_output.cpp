@@ -2,6 +2,7 @@
 
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory.hpp"
+#include "vibrobed/io/trajectory_xyz.hpp"
 #include "vibrobed/io/writers.hpp"
 
 #include <filesystem>
@@ -17,8 +18,19 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
     const auto scenario_json = resolved_json(c);
     const fs::path dir(out_dir);
     std::unique_ptr<TrajectoryWriter<2>> trajectory;
-    if (c.output.snapshot_interval > 0)
-        trajectory = make_trajectory_writer<2>(c.output.trajectory, out_dir, trajectory_info(c));
+    if (c.output.snapshot_interval > 0) {
+        const std::size_t earlier =
+            callbacks.resume
+                ? callbacks.resume->header["progress"].value("trajectory_frames", std::size_t{0})
+                : 0;
+        // A resumed run continues the frames written up to its checkpoint (resume_config
+        // admits only xyz then).
+        if (earlier > 0)
+            trajectory = std::make_unique<XyzWriter<2>>(
+                (dir / trajectory_file_name("xyz")).string(), trajectory_info(c), earlier);
+        else
+            trajectory = make_trajectory_writer<2>(c.output.trajectory, out_dir, trajectory_info(c));
+    }
     RunCallbacks cb = callbacks;
     cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
         if (trajectory) trajectory->write(s, cycle);
