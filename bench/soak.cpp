@@ -4,15 +4,15 @@
 //   ./build/bench/bench_soak [--events E] [--particle-steps P]
 // ED: the paper's Fig. 2(b) bed (N = 50, L = 13 d0, f = 100 Hz, eps_w = 0.96, TC model with
 // t_c = 1e-5 s) at alpha = 2, 10, 50 with eps = 0.92, and at alpha = 10 with eps = 0.7 and
-// 0.5, each for E events (default 1e9, the figure). Checked once per plate cycle:
+// 0.5, each for E events (default 1e9), from a random loose packing. Checked once per plate cycle:
 // the largest overlap (pair distance below the sum of the radii, and beads below the plate)
 // stays below 1e-9 d0, every coordinate is finite, and the event rate never exceeds the
 // engine's safety net (which would throw). A point that stops with SimulationError (the
 // bed at rest on the plate near alpha = 1 is the documented case) is reported as such:
 // that is the clean, fast stop, not a hang.
 // MD: the paper's Fig. 5 bed (N = 50, f = 40 Hz, eps = 0.9, t_c = 1e-4 s) at alpha = 10
-// for P particle-steps (default 1e9): finite, and the largest penetration below 5% of d0
-// (the run's warning threshold).
+// for P particle-steps (default 1e9): finite, and the largest penetration after 100
+// transient cycles below 5% of d0 (the run's warning threshold).
 #include "vibrobed/ed/ed_engine.hpp"
 #include "vibrobed/md/md_engine.hpp"
 
@@ -68,7 +68,12 @@ template <int Dim> bool finite(const Snapshot<Dim>& s) {
 }
 
 void soak_ed(double alpha, double eps, double events) {
-    const Scenario s = bed(50, 13.0, 100.0, alpha, eps, 0.96, 1e-5);
+    Scenario s = bed(50, 13.0, 100.0, alpha, eps, 0.96, 1e-5);
+    // Random sequential placement up to twice the dense height: touching lattice beads
+    // would collide simultaneously at t = 0 (an inelastic collapse before the TC model has
+    // any history; the runner gives the ED lattice a play for that).
+    s.particles.initial = InitialPlacement::random;
+    s.particles.random_height_factor = 2.0;
     const auto init = build_initial_state<2>(s);
     EdOptions o;
     o.tc_model = true;
@@ -118,10 +123,16 @@ void soak_md(double alpha, double particle_steps) {
     std::size_t cycles = 0;
     bool ok = true;
     std::string stop = "done";
-    double worst = 0.0;
+    double worst = 0.0, transient = 0.0;
     try {
         while (static_cast<double>(e.steps()) * 50.0 < particle_steps) {
             e.advance_to(static_cast<double>(++cycles) * T);
+            if (cycles == 100) {
+                // As a run does: the warning concerns the steady state, not the first
+                // impacts of the initial packing.
+                transient = e.stats().max_overlap;
+                e.reset_peak_overlap();
+            }
             if (!finite(e.snapshot())) {
                 ok = false;
                 stop = "non-finite state";
@@ -136,9 +147,9 @@ void soak_md(double alpha, double particle_steps) {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const bool pen_ok = worst < 0.05 * kD0;
     std::printf("MD  alpha=%-4g particle_steps=%.3g cycles=%zu wall=%.1fs steps/s=%.3g "
-                "max_penetration/d0=%.3e  %s%s\n",
+                "max_penetration/d0=%.3e (transient %.3e)  %s%s\n",
                 alpha, static_cast<double>(e.steps()) * 50.0, cycles, wall,
-                static_cast<double>(e.steps()) / wall, worst / kD0,
+                static_cast<double>(e.steps()) / wall, worst / kD0, transient / kD0,
                 ok && pen_ok ? "PASS" : "FAIL",
                 stop == "done" ? "" : (" (" + stop.substr(0, 160) + ")").c_str());
 }
