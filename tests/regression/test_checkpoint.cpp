@@ -3,6 +3,7 @@
 // observable of summary.json; the engines' states round-trip through the checkpoint format in
 // 1D, 2D and 3D with the ED event queue exactly as it was; corrupt files are refused.
 #include "support/engines.hpp"
+#include "vibrobed/core/rng.hpp"
 #include "vibrobed/io/checkpoint.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/writers.hpp"
@@ -282,6 +283,22 @@ template <class E> void engine_round_trip_gas(int dim, bool friction, double t1,
                                     0.95, 5e-5);
     if (friction && dim > 1) s.contact.friction = 0.3;
     engine_round_trip<E>(s, t1, t2);
+}
+
+// A random stream saved mid-way (with a spare normal pending) continues with the same draws.
+TEST(CheckpointEngines, RandomStreamsRoundTrip) {
+    Rng a(7, RngStream::initial_velocities);
+    for (int k = 0; k < 5; ++k) (void)a.normal();
+    checkpoint::Writer w;
+    w.field("rng", a);
+    Rng b(0, RngStream::diameters);
+    checkpoint::Reader r(w.bytes(), "memory");
+    r.field("rng", b);
+    r.finish();
+    for (int k = 0; k < 8; ++k) {
+        ASSERT_EQ(a.normal(), b.normal()) << k;
+        ASSERT_EQ(a.next(), b.next()) << k;
+    }
 }
 
 TEST(CheckpointEngines, MdStateRoundTripsMidAdvanceIn1D2D3D) {

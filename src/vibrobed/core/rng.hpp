@@ -55,6 +55,16 @@ class Rng {
         return r * std::cos(2.0 * std::numbers::pi * u2);
     }
 
+    /// The generator's whole state, for checkpoints (io/checkpoint.hpp): a stream drawn
+    /// from while a run evolves belongs in the engine's State and its field list. (Today
+    /// every stream is drawn from before the run starts, for the initial state, which the
+    /// checkpoint stores itself.)
+    template <class Self, class F> static void fields(Self& r, F&& f) {
+        f("s", r.s_);
+        f("spare", r.spare_);
+        f("has_spare", r.has_spare_);
+    }
+
   private:
     static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
     static std::uint64_t splitmix64(std::uint64_t& x) {

@@ -7,7 +7,7 @@
 //   | u64 H | header: H bytes of JSON (version, build, machine, scenario, progress)
 //   | u64 P | payload: P bytes of named fields | u64 FNV-1a-64 of every byte before it.
 // A named field is u16 name length, the name, u64 value length, the value. A value is
-// encoded by its type: numbers and enums as their bytes, std::array element by element,
+// encoded by its type: numbers and enums as their bytes, arrays element by element,
 // std::vector and std::string as a u64 count then the elements, Vec<Dim> as its components,
 // and an aggregate through its field visitor (below): as named fields when it is a field
 // itself, as its values alone inside a vector.
@@ -74,6 +74,8 @@ class Writer {
     template <class T> void value(const T& v) {
         if constexpr (is_raw<T>) {
             raw(&v, sizeof v);
+        } else if constexpr (std::is_bounded_array_v<T>) {
+            for (const auto& x : v) value(x);
         } else if constexpr (is_std_array<T>::value) {
             if constexpr (is_raw<typename T::value_type>) raw(v.data(), sizeof(v[0]) * v.size());
             else
@@ -130,6 +132,8 @@ class Reader {
     template <class T> void value(T& v) {
         if constexpr (is_raw<T>) {
             raw(&v, sizeof v);
+        } else if constexpr (std::is_bounded_array_v<T>) {
+            for (auto& x : v) value(x);
         } else if constexpr (is_std_array<T>::value) {
             if constexpr (is_raw<typename T::value_type>) raw(v.data(), sizeof(v[0]) * v.size());
             else
