@@ -1,6 +1,7 @@
 // Signals and `vibrobed resume` on real processes (docs/reliability.md): SIGTERM to a running
 // `vibrobed run` (MD and ED) exits 143 after writing the checkpoint and summary.partial.json,
-// and `resume` then gives the files of the run that was never stopped; SIGTERM to a sweep
+// and `resume` then gives the files of the run that was never stopped (after kill -9 too,
+// from the last periodic checkpoint); SIGTERM to a sweep
 // exits 143 and the rerun continues its runs from their checkpoints to the store of an
 // uninterrupted sweep; damaged or foreign checkpoints are refused with exit 2 and nothing is
 // overwritten.
@@ -122,19 +123,25 @@ class ResumeCli : public ::testing::Test {
     }
     std::string log(const fs::path& p) const { return slurp(p); }
 
-    void sigterm_then_resume(const std::string& engine) {
+    /// sig: SIGTERM (a clean stop with its own checkpoint) or SIGKILL (the run resumes from
+    /// its last periodic checkpoint, the trajectory's later frames dropped).
+    void stop_then_resume(const std::string& engine, int sig) {
         const auto sc = write(engine + ".toml", bed(engine));
         const fs::path ref = dir_ / "ref", cut = dir_ / "cut";
         ASSERT_EQ(run_cli({"run", sc.string(), "--out", ref.string(), "--quiet"}, dir_ / "ref.log"), 0)
             << log(dir_ / "ref.log");
         const pid_t pid = start({"run", sc.string(), "--out", cut.string(), "--quiet"}, dir_ / "cut.log");
         ASSERT_TRUE(wait_for(cut / "checkpoint", pid)) << log(dir_ / "cut.log");
-        kill(pid, SIGTERM);
-        ASSERT_EQ(wait_status(pid), 128 + SIGTERM) << log(dir_ / "cut.log");
-        EXPECT_TRUE(fs::exists(cut / "summary.partial.json"));
+        kill(pid, sig);
+        if (sig == SIGTERM) {
+            ASSERT_EQ(wait_status(pid), 128 + SIGTERM) << log(dir_ / "cut.log");
+            EXPECT_TRUE(fs::exists(cut / "summary.partial.json"));
+            const auto partial = nlohmann::json::parse(slurp(cut / "summary.partial.json"));
+            EXPECT_FALSE(partial["complete"].get<bool>());
+        } else {
+            (void)wait_status(pid);
+        }
         EXPECT_FALSE(fs::exists(cut / "summary.json"));
-        const auto partial = nlohmann::json::parse(slurp(cut / "summary.partial.json"));
-        EXPECT_FALSE(partial["complete"].get<bool>());
         ASSERT_EQ(run_cli({"resume", cut.string(), "--quiet"}, dir_ / "resume.log"), 0)
             << log(dir_ / "resume.log");
         EXPECT_EQ(slurp(cut / "final.csv"), slurp(ref / "final.csv"));
@@ -148,8 +155,9 @@ class ResumeCli : public ::testing::Test {
     fs::path dir_;
 };
 
-TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunMd) { sigterm_then_resume("md"); }
-TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunEd) { sigterm_then_resume("ed"); }
+TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunMd) { stop_then_resume("md", SIGTERM); }
+TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunEd) { stop_then_resume("ed", SIGTERM); }
+TEST_F(ResumeCli, KillNineThenResumeIsTheUninterruptedRun) { stop_then_resume("md", SIGKILL); }
 
 TEST_F(ResumeCli, DamagedOrForeignCheckpointsAreRefusedAndNothingIsOverwritten) {
     std::string text = bed("ed");

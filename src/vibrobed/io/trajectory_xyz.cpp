@@ -1,5 +1,6 @@
 #include "vibrobed/io/trajectory_xyz.hpp"
 
+#include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/writers.hpp"
 
@@ -25,13 +26,19 @@ std::string first_frames(const std::string& text, std::size_t frames, const std:
     for (std::size_t f = 0; f < frames; ++f) {
         const std::size_t eol = text.find('\n', at);
         if (eol == std::string::npos)
-            throw std::runtime_error(fmt::format("{}: {} frames expected, {} found", path, frames, f));
+            throw InputError(fmt::format(
+                "{}: the checkpoint counts {} trajectory frames, the file holds {} (lost with the "
+                "machine?); resume with --set output.snapshot_interval=0 to continue without it",
+                path, frames, f));
         const std::size_t n = std::stoul(text.substr(at, eol - at));
         at = eol + 1;
         for (std::size_t line = 0; line < n + 1; ++line) {
             const std::size_t e = text.find('\n', at);
             if (e == std::string::npos)
-                throw std::runtime_error(fmt::format("{}: frame {} is truncated", path, f));
+                throw InputError(fmt::format(
+                    "{}: frame {} of the {} the checkpoint counts is truncated; resume with "
+                    "--set output.snapshot_interval=0 to continue without it",
+                    path, f, frames));
             at = e + 1;
         }
     }
@@ -60,7 +67,10 @@ XyzWriter<Dim>::XyzWriter(std::string path, TrajectoryInfo info, std::size_t kee
             text = slurp_if_exists(path_, found);
             from = path_;
         }
-        if (!found) throw std::runtime_error(fmt::format("{}: the trajectory to continue is missing", path_));
+        if (!found)
+            throw InputError(fmt::format("{}: the trajectory to continue is missing; resume with "
+                                         "--set output.snapshot_interval=0 to continue without it",
+                                         path_));
         kept = first_frames(text, keep_frames, from);
     }
     out_.open(path_ + ".tmp", std::ios::binary | std::ios::trunc);
@@ -101,6 +111,9 @@ template <int Dim> void XyzWriter<Dim>::write(const Snapshot<Dim>& s, std::size_
             out_ << fmt::format("B {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", r[0], r[1],
                                 r[2], v[0], v[1], v[2], radius);
     }
+    // Whole frames reach the file at once (not only at commit), so a resumed run finds
+    // every frame its checkpoint counts even after kill -9.
+    out_.flush();
     ++frames_;
 }
 

@@ -17,8 +17,8 @@ template <int Dim> class XyzWriter final : public TrajectoryWriter<Dim> {
     XyzWriter(std::string path, TrajectoryInfo info);
     /// Continues a trajectory (a resumed run): the first keep_frames frames of path.tmp (an
     /// interrupted run's) or else of path (a finished run being extended) are kept, any
-    /// later ones dropped, and new frames follow them. Throws std::runtime_error when the
-    /// file holds fewer frames.
+    /// later ones dropped, and new frames follow them. Throws InputError when the file is
+    /// missing or holds fewer frames.
     XyzWriter(std::string path, TrajectoryInfo info, std::size_t keep_frames);
     void write(const Snapshot<Dim>& s, std::size_t cycle) override;
     void commit() override;
