@@ -217,11 +217,13 @@ TEST_F(Checkpoint, TruncatedCorruptedOrForeignFilesAreRefused) {
 // ED events), saved, decoded into a new engine and continued: the same bits as an engine that
 // never stopped, in 1D, 2D and 3D. t1: the steps of advance_to until the stop; t2: how far
 // both go after it [s].
-template <class E> void engine_round_trip(const Scenario& s, double t1, double t2) {
+template <class E>
+void engine_round_trip(const Scenario& s, double t1, double t2, double t_warm = 0.0) {
     using State = std::remove_cvref_t<decltype(std::declval<const E&>().state())>;
     constexpr int D = E::dim;
     const auto init = build_initial_state<D>(s);
     auto a = test::EngineTraits<E>::make(s, init);
+    if (t_warm > 0.0) a.advance_to(t_warm);
     CancelToken token;
     token.request(10);
     a.set_cancel_token(&token);
@@ -229,7 +231,7 @@ template <class E> void engine_round_trip(const Scenario& s, double t1, double t
     double target = 0.0;
     bool stopped = false;
     for (int k = 1; k <= 100 && !stopped; ++k) {
-        target = k * t1;
+        target = t_warm + k * t1;
         try {
             a.advance_to(target);
         } catch (const Cancelled&) {
@@ -239,7 +241,8 @@ template <class E> void engine_round_trip(const Scenario& s, double t1, double t
     ASSERT_TRUE(stopped) << "dimension " << D << ": never stopped by t = " << target << " s";
     const double end = target + t2;
     auto ref = test::EngineTraits<E>::make(s, init);
-    for (int k = 1; k * t1 <= target; ++k) ref.advance_to(k * t1);
+    if (t_warm > 0.0) ref.advance_to(t_warm);
+    for (int k = 1; t_warm + k * t1 <= target; ++k) ref.advance_to(t_warm + k * t1);
     ref.advance_to(end);
     checkpoint::Writer w;
     w.field("engine", a.state());
@@ -263,6 +266,11 @@ template <class E> void engine_round_trip(const Scenario& s, double t1, double t
             return E(s, o, init, std::move(st));
         }
     }();
+    // Restoring changes nothing in the state (the ED queue's tree is rebuilt from the saved
+    // events; nothing is predicted again).
+    checkpoint::Writer w3;
+    w3.field("engine", b.state());
+    EXPECT_EQ(w3.bytes(), bytes);
     b.advance_to(target);
     b.advance_to(end);
     const auto x = ref.snapshot(), y = b.snapshot();
@@ -313,6 +321,15 @@ TEST(CheckpointEngines, EdStateAndEventQueueRoundTripMidAdvanceIn1D2D3D) {
     engine_round_trip_gas<EdEngine<1>>(1, false, 0.05, 0.1);
     engine_round_trip_gas<EdEngine<2>>(2, false, 0.05, 0.1);
     engine_round_trip_gas<EdEngine<3>>(3, false, 0.05, 0.1);
+    // 600 beads: re-sorted by cell every 50 N events; stopped after the first re-sort, so
+    // the storage order and the next reorder point come from the checkpoint.
+    Scenario big = test::periodic_gas(2, 600, 60e-3, 0.95, 5e-5);
+    const auto init = build_initial_state<2>(big);
+    auto probe = test::EngineTraits<EdEngine<2>>::make(big, init);
+    double warm = 0.0;
+    while (probe.events() < 40000) probe.advance_to(warm += 0.002);
+    ASSERT_GT(probe.state().next_reorder, 30000u);
+    engine_round_trip<EdEngine<2>>(big, 0.002, 4.0 * warm, warm); // several re-sorts after the stop
 }
 
 } // namespace
