@@ -18,6 +18,9 @@
 
 namespace vibrobed {
 
+/// The wall time between checkpoints when output.checkpoint_interval is 0 [s].
+inline constexpr double default_checkpoint_wall_interval = 600.0;
+
 /// Where and how often run_scenario saves the run's state (RunCallbacks::checkpoint).
 struct CheckpointPolicy {
     /// The checkpoint file; empty: no checkpoints.
@@ -26,11 +29,8 @@ struct CheckpointPolicy {
     /// 0: at the first cycle end after wall_interval of wall time since the last one.
     std::size_t interval_cycles = 0;
     /// [s], used when interval_cycles is 0.
-    double wall_interval = 600.0;
+    double wall_interval = default_checkpoint_wall_interval;
 };
-
-/// The wall time between checkpoints when output.checkpoint_interval is 0 [s].
-inline constexpr double default_checkpoint_wall_interval = 600.0;
 
 /// The payload of a run checkpoint.
 template <int Dim, class State>
