@@ -72,7 +72,7 @@ void soak_ed(double alpha, double eps, double events) {
     Scenario s = bed(50, 13.0, 100.0, alpha, eps, 0.96, 1e-5);
     // Random sequential placement up to twice the dense height: touching lattice beads
     // would collide simultaneously at t = 0 (an inelastic collapse before the TC model has
-    // any history; the runner gives the ED lattice a play for that).
+    // any history).
     s.particles.initial = InitialPlacement::random;
     s.particles.random_height_factor = 2.0;
     const auto init = build_initial_state<2>(s);
