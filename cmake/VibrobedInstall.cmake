@@ -10,7 +10,7 @@ set(VIBROBED_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/vibrobed CACHE STRIN
 
 set(vibrobed_library_targets
     vibrobed_core vibrobed_observe vibrobed_scenario vibrobed_contact vibrobed_md vibrobed_io
-    vibrobed_runner vibrobed_analysis vibrobed_paper vibrobed)
+    vibrobed_runner vibrobed_lammps vibrobed_analysis vibrobed_paper vibrobed)
 if(TARGET vibrobed_ed)
   list(APPEND vibrobed_library_targets vibrobed_ed)
 endif()

@@ -1,4 +1,5 @@
 #include "analysis_commands.hpp"
+#include "cli_checks.hpp"
 
 #include "vibrobed/analysis/fit.hpp"
 #include "vibrobed/analysis/results_store.hpp"
@@ -17,6 +18,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <unistd.h>
 
 namespace vibrobed {
@@ -32,6 +34,7 @@ struct SweepArgs {
     std::string store;
     bool quiet = false;
     bool dry_run = false;
+    bool force = false;
 };
 
 struct SlurmArgs {
@@ -41,6 +44,7 @@ struct SlurmArgs {
     std::size_t runs_per_task = 1;
     std::size_t cpus_per_task = 1;
     std::vector<std::string> sbatch_options;
+    bool force = false;
 };
 
 struct CollectArgs {
@@ -72,7 +76,8 @@ std::string default_sweep_dir(const std::string& sweep_file) {
 
 int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     const SweepSpec spec = load_sweep_file(a.sweep_file);
-    std::vector<PlannedRun> plan = plan_sweep(spec);
+    const ResourceLimits limits = default_limits(a.force);
+    std::vector<PlannedRun> plan = plan_sweep(spec, limits);
     const std::size_t total = plan.size();
     std::string shard_note;
     if (!a.shard.empty()) {
@@ -93,6 +98,7 @@ int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     o.use_store = !a.no_store;
     o.store_path = a.store;
     o.cancel = cancel;
+    o.limits = limits;
     const bool tty = !a.quiet && isatty(STDERR_FILENO);
     bool shown = false;
     auto progress = [&](const SweepProgress& p) {
@@ -110,10 +116,15 @@ int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     };
     const SweepReport r = run_sweep(plan, o, progress);
     if (shown) std::fprintf(stderr, "\n");
+    if (!r.jobs_note.empty()) std::cerr << "note: " << r.jobs_note << '\n';
     std::cout << fmt::format("{} runs{}: {} already done, {} recovered from run directories, "
-                             "{} ran, {} failed ({} of those that ran resumed from checkpoints)\n",
+                             "{} ran, {} failed ({} of those that ran resumed from checkpoints){}\n",
                              r.planned, shard_note, r.already_done, r.recovered, r.ran, r.failed,
-                             r.resumed);
+                             r.resumed,
+                             r.elsewhere ? fmt::format(", {} run by another process (rerun to pick "
+                                                       "up any it did not finish)",
+                                                       r.elsewhere)
+                                         : std::string());
     std::cout << "results in " << o.out_dir
               << (o.use_store ? " (store " + store_path_for(o.out_dir, o.store_path) + ")" : "")
               << '\n';
@@ -131,9 +142,48 @@ std::string self_executable() {
     return ec ? std::string("vibrobed") : p.string();
 }
 
+/// The memory of one array task [bytes] from the sbatch options: --mem=SIZE, or
+/// --mem-per-cpu=SIZE times the CPUs per task (SIZE in MB, or with a K, M, G or T suffix);
+/// nullopt if not given (or --mem=0, "all of the node").
+std::optional<double> slurm_task_memory(const SlurmArgs& a) {
+    for (const auto& opt : a.sbatch_options) {
+        for (const std::string flag : {"--mem=", "--mem-per-cpu="}) {
+            if (opt.rfind(flag, 0) != 0) continue;
+            const std::string v = opt.substr(flag.size());
+            std::size_t used = 0;
+            double x = 0.0;
+            try {
+                x = std::stod(v, &used);
+            } catch (const std::exception&) {
+                throw InputError(fmt::format("--sbatch-option {}: not a memory size", opt));
+            }
+            const std::string unit = v.substr(used);
+            const double scale = unit.empty() || unit == "M" || unit == "m" ? 1024.0 * 1024
+                                 : unit == "K" || unit == "k"               ? 1024.0
+                                 : unit == "G" || unit == "g"               ? 1024.0 * 1024 * 1024
+                                 : unit == "T" || unit == "t" ? 1024.0 * 1024 * 1024 * 1024
+                                                              : -1.0;
+            if (scale < 0.0 || !(x >= 0.0))
+                throw InputError(
+                    fmt::format("--sbatch-option {}: not a memory size (SIZE[K|M|G|T])", opt));
+            if (x == 0.0) return std::nullopt;
+            return x * scale * (flag == "--mem=" ? 1.0 : static_cast<double>(a.cpus_per_task));
+        }
+    }
+    return std::nullopt;
+}
+
 int cmd_slurm(const SlurmArgs& a) {
     const SweepSpec spec = load_sweep_file(a.sweep_file);
-    const std::size_t runs = plan_sweep(spec).size();
+    // Each run must fit the memory of the array task it runs in; without --mem the nodes'
+    // memory is unknown here and only the work is checked.
+    ResourceLimits limits = default_limits(a.force);
+    limits.memory_bytes = slurm_task_memory(a);
+    limits.memory_source = "of an array task (--sbatch-option --mem)";
+    const std::size_t runs = plan_sweep(spec, limits).size();
+    if (!limits.memory_bytes && !a.force)
+        std::cout << "note: memory not checked: the compute nodes' memory is unknown here (give "
+                     "--sbatch-option=--mem=SIZE to check every run against it)\n";
     SlurmOptions o;
     o.executable = self_executable();
     o.sweep_file = fs::absolute(a.sweep_file).lexically_normal().string();
@@ -141,6 +191,7 @@ int cmd_slurm(const SlurmArgs& a) {
     o.tasks = slurm_task_count(runs, a.tasks, a.runs_per_task);
     o.cpus_per_task = a.cpus_per_task;
     o.sbatch_options = a.sbatch_options;
+    prepare_sweep_directory(o.out_dir);
     fs::create_directories(fs::path(o.out_dir) / "slurm");
     const auto script = (fs::path(o.out_dir) / "sweep.sbatch").string();
     write_file_atomic(script, slurm_script(o));
@@ -213,40 +264,55 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action,
 
     auto* sweep = app.add_subcommand("sweep", "run a parameter sweep (docs/sweeps.md) into a "
                                               "results store; rerun to resume");
-    sweep->add_option("sweep_file", sweep_args->sweep_file, "sweep file (TOML)");
-    sweep->add_option("--out", sweep_args->out_dir, "sweep directory (default <sweep>.sweep)");
+    sweep->add_option("sweep_file", sweep_args->sweep_file, "sweep file (TOML)")
+        ->check(non_empty());
+    sweep->add_option("--out", sweep_args->out_dir, "sweep directory (default <sweep>.sweep)")
+        ->check(non_empty());
     sweep->add_option("--jobs,-j", sweep_args->jobs, "worker threads (default: all cores)")
-        ->check(CLI::PositiveNumber);
+        ->check(positive_count());
     sweep->add_option("--shard", sweep_args->shard, "run only shard i/n (points with index mod n == i)");
     sweep->add_flag("--no-store", sweep_args->no_store,
                     "write run directories only, not the SQLite store (cluster tasks)");
-    sweep->add_option("--store", sweep_args->store, "store file (default DIR/sweep.sqlite)");
+    sweep->add_option("--store", sweep_args->store, "store file (default DIR/sweep.sqlite)")
+        ->check(non_empty());
     sweep->add_flag("--quiet", sweep_args->quiet, "no progress line");
     sweep->add_flag("--dry-run", sweep_args->dry_run, "validate and list the runs, run nothing");
+    sweep->add_flag("--force", sweep_args->force,
+                    "run although a run's estimated memory or work exceeds its limit");
 
     auto* slurm = sweep->add_subcommand("slurm", "write DIR/sweep.sbatch, a Slurm job array of shards");
-    slurm->add_option("sweep_file", slurm_args->sweep_file, "sweep file (TOML)")->required();
-    slurm->add_option("--out", slurm_args->out_dir, "sweep directory (on the cluster's shared disk)")
+    slurm->add_option("sweep_file", slurm_args->sweep_file, "sweep file (TOML)")
+        ->check(non_empty())
         ->required();
-    auto* tasks = slurm->add_option("--tasks", slurm_args->tasks, "array tasks n")
-                      ->check(CLI::PositiveNumber);
-    slurm->add_option("--runs-per-task", slurm_args->runs_per_task,
-                      "runs per array task (default 1; n = ceil(runs / K))")
-        ->check(CLI::PositiveNumber)
+    slurm
+        ->add_option("--out", slurm_args->out_dir, "sweep directory (on the cluster's shared disk)")
+        ->check(non_empty())
+        ->required();
+    auto* tasks =
+        slurm->add_option("--tasks", slurm_args->tasks, "array tasks n")->check(positive_count());
+    slurm
+        ->add_option("--runs-per-task", slurm_args->runs_per_task,
+                     "runs per array task (default 1; n = ceil(runs / K))")
+        ->check(positive_count())
         ->excludes(tasks);
     slurm->add_option("--cpus-per-task", slurm_args->cpus_per_task, "worker threads per task")
-        ->check(CLI::PositiveNumber);
+        ->check(positive_count());
+    slurm->add_flag("--force", slurm_args->force, "do not check the runs' memory and work");
     slurm->add_option("--sbatch-option", slurm_args->sbatch_options,
                       "extra #SBATCH line, e.g. --sbatch-option=--time=02:00:00");
 
     auto* collect = sweep->add_subcommand("collect", "merge finished run directories into the store");
-    collect->add_option("dir", collect_args->out_dir, "sweep directory")->required();
-    collect->add_option("--store", collect_args->store, "store file (default DIR/sweep.sqlite)");
+    collect->add_option("dir", collect_args->out_dir, "sweep directory")
+        ->check(non_empty())
+        ->required();
+    collect->add_option("--store", collect_args->store, "store file (default DIR/sweep.sqlite)")
+        ->check(non_empty());
 
     auto* fit = app.add_subcommand("fit", "fit power laws y = C x^a (or the collapse "
                                           "C x^a x2^b) to a sweep's results");
-    fit->add_option("dir", fit_args->dir, "sweep directory")->required();
-    fit->add_option("--store", fit_args->store, "store file (default DIR/sweep.sqlite)");
+    fit->add_option("dir", fit_args->dir, "sweep directory")->check(non_empty())->required();
+    fit->add_option("--store", fit_args->store, "store file (default DIR/sweep.sqlite)")
+        ->check(non_empty());
     fit->add_option("--x", fit_args->x, "abscissa (column or summary field; default A0_omega)");
     fit->add_option("--y", fit_args->y, "ordinate (default delta_h)");
     fit->add_option("--x2", fit_args->x2, "second variable of --collapse (default X)");

@@ -3,24 +3,31 @@
 // physics breakdown (SimulationError), 128 + N stopped by signal N (SIGINT, SIGTERM,
 // SIGUSR1: the runs in flight saved their checkpoints), 1 anything else.
 #include "analysis_commands.hpp"
-#include "vibrobed/core/error.hpp"
-#include "vibrobed/core/version.hpp"
-#include "vibrobed/io/scenario_toml.hpp"
+#include "cli_checks.hpp"
+#include "lammps_commands.hpp"
 #include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/io/checkpoint.hpp"
-#include "vibrobed/io/writers.hpp"
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
+#include "vibrobed/core/error.hpp"
+#include "vibrobed/core/version.hpp"
+#include "vibrobed/io/output_check.hpp"
+#include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/state_csv.hpp"
+#include "vibrobed/io/text_file.hpp"
+#include "vibrobed/io/writers.hpp"
 #include "vibrobed/paper/figure_plot.hpp"
 #include "vibrobed/paper/paper_figures.hpp"
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/runner/run_output.hpp"
+#include "vibrobed/study/study_3d.hpp"
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
@@ -58,11 +65,16 @@ struct CommonArgs {
     std::string scenario;
     std::string engine;
     std::vector<std::string> sets;
+    /// --threads (run only): run.threads, when given (the scenario reader checks it).
+    std::int64_t threads = 0;
+    bool threads_given = false;
+    bool force = false;
 };
 
 RunConfig load(const CommonArgs& a) {
     std::vector<std::string> overrides = a.sets;
     if (!a.engine.empty()) overrides.push_back("engine=\"" + a.engine + "\"");
+    if (a.threads_given) overrides.push_back(fmt::format("run.threads={}", a.threads));
     return load_scenario_file(a.scenario, overrides);
 }
 
@@ -112,24 +124,38 @@ std::string default_out_dir(const std::string& scenario, EngineKind engine) {
     }
 }
 
+nlohmann::json resources_json(const ResourceEstimate& e) {
+    nlohmann::json parts = nlohmann::json::object();
+    for (const auto& p : e.memory) parts[p.what] = p.amount;
+    return {{"memory_bytes", e.memory_bytes},
+            {"memory_parts_bytes", parts},
+            {"work", e.work},
+            {"work_unit", e.work_unit},
+            {"output_bytes", e.output_bytes}};
+}
+
 int cmd_check(const CommonArgs& a, bool json) {
     const RunConfig c = load(a);
-    preflight(c);
+    const PreflightReport pre = preflight(c, default_limits(a.force));
     const DerivedParameters d = derived_parameters(c);
     if (json) {
         nlohmann::json j;
         j["scenario"] = resolved_json(c);
         j["derived"] = d;
+        j["resources"] = resources_json(pre.estimate);
         std::cout << j.dump(2) << '\n';
         return 0;
     }
     std::cout << fmt::format("{}: valid ({} engine, N = {})\n", a.scenario, engine_name(c.engine),
-                             c.scenario.particles.count);
+                             pre.beads);
     for (const auto& row : derived_rows(d))
         std::cout << fmt::format("  {:<10} {:>11} {:<6} {} ({})\n", row.symbol,
                                  row.value ? format_quantity(*row.value, row.integer) : "n/a",
                                  std::string_view(row.unit) == "1" ? "" : row.unit, row.meaning,
                                  row.name);
+    std::cout << fmt::format("  {:<10} memory {}, {:.3g} {}, output {} (estimated)\n", "resources",
+                             byte_text(pre.estimate.memory_bytes), pre.estimate.work,
+                             pre.estimate.work_unit, byte_text(pre.estimate.output_bytes));
     return 0;
 }
 
@@ -138,6 +164,7 @@ std::string error_text(const std::optional<double>& e) {
     return e ? fmt::format("{:.1e}", *e) : std::string("n/a");
 }
 
+/// What a finished run prints: its warnings on stderr, the main observables on stdout.
 void print_result(const RunResult& r, const std::string& out_dir) {
     for (const auto& w : r.warnings) std::cerr << "warning: " << w << '\n';
     const Observables& o = r.observables;
@@ -150,10 +177,12 @@ void print_result(const RunResult& r, const std::string& out_dir) {
                                  "cycles)\n",
                                  min_blocks_for_error);
     std::cout << fmt::format("A0 omega = {:.4g} m/s, alpha = {:.4g}, X = {:.4g}, sigma = {}, "
-                             "max overlap = {:.3g} d0, {:.1f} s\n",
+                             "max overlap = {} d0, {:.1f} s\n",
                              o.A0_omega, o.alpha, o.X,
                              o.sigma ? fmt::format("{:.3g}", *o.sigma) : std::string("n/a"),
-                             o.max_overlap_over_d, r.wall_seconds);
+                             o.max_overlap_over_d ? fmt::format("{:.3g}", *o.max_overlap_over_d)
+                                                  : std::string("n/a"),
+                             r.wall_seconds);
     std::cout << "results in " << out_dir << '\n';
 }
 
@@ -165,11 +194,10 @@ int run_and_report(const RunConfig& c, const std::string& out_dir, bool quiet,
     cb.progress = [&](double f) { progress.update(f); };
     cb.cancel = &stop_request;
     cb.resume = resume;
+    RunOutput where;
+    RunResult r;
     try {
-        const RunResult r = run_into_directory(c, out_dir, cb);
-        progress.finish();
-        print_result(r, out_dir);
-        return 0;
+        r = run_into_directory(c, out_dir, cb, &where);
     } catch (const Cancelled& e) {
         progress.finish();
         const fs::path dir(out_dir);
@@ -178,25 +206,48 @@ int run_and_report(const RunConfig& c, const std::string& out_dir, bool quiet,
                                  e.reason(), (dir / "checkpoint").string(),
                                  (dir / "summary.partial.json").string(), out_dir);
         return 128 + e.reason();
+    } catch (...) {
+        progress.finish();
+        throw;
     }
+    progress.finish();
+    if (!where.error.empty()) {
+        if (!where.dir.empty()) {
+            std::cerr << fmt::format("error: {}; the results were written to {} instead{}\n",
+                                     where.error, where.dir,
+                                     where.trajectory_lost ? " (the trajectory is lost)" : "");
+        } else {
+            std::cerr << fmt::format("error: {}; summary.json follows on standard output\n",
+                                     where.error);
+            std::cout << where.summary_json;
+        }
+        return 2;
+    }
+    print_result(r, out_dir);
+    return 0;
 }
 
 int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
     const RunConfig c = load(a);
-    preflight(c);
+    preflight(c, default_limits(a.force));
     if (out_dir.empty()) out_dir = default_out_dir(a.scenario, c.engine);
+    if (c.engine == EngineKind::lammps) return run_on_lammps(c, out_dir);
     return run_and_report(c, out_dir, quiet, nullptr);
 }
 
+/// `vibrobed resume DIR`: the checkpoint is read and checked, and the configuration it
+/// gives checked as a run's is (preflight), before anything in DIR changes.
 int cmd_resume(const std::string& dir, const std::vector<std::string>& sets, bool allow_other,
-               bool quiet) {
+               bool force, bool quiet) {
     const std::string path = (fs::path(dir) / "checkpoint").string();
     const CheckpointFile f = read_checkpoint_file(path);
-    for (const auto& d : check_checkpoint_machine(f, path, allow_other))
+    const auto differences = check_checkpoint_machine(f, path, allow_other);
+    const RunConfig c = resume_config(f, sets, path);
+    preflight(c, default_limits(force));
+    for (const auto& d : differences)
         std::cerr << "warning: the checkpoint comes from another build or CPU (" << d
                   << "): the run continues, but no longer bit for bit as it would have where "
                      "it was written\n";
-    const RunConfig c = resume_config(f, sets, path);
     return run_and_report(c, dir, quiet, &f);
 }
 
@@ -208,6 +259,8 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
             paper_figure_names().end())
         throw InputError(fmt::format("paper {}: must be fig1, fig2, fig3, fig4, fig5 or all", figure));
     const std::string base_out = o.out_dir;
+    std::size_t unexpected = 0;
+    std::string first_unexpected;
     for (const auto& f : figs) {
         o.out_dir = base_out.empty() ? fmt::format("paper-{}{}", f, o.quick ? "-quick" : "")
                                      : (figs.size() > 1 ? (fs::path(base_out) / f).string() : base_out);
@@ -217,13 +270,45 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
         });
         progress.finish();
         for (const auto& line : r.summary) std::cout << line << '\n';
-        // A failed point is a physics breakdown the paper met too (x_max comparable to the
-        // radius at long t_c and high alpha): reported and left out of the figure.
+        // By design, a point whose run breaks down physically (beads pass through each
+        // other: x_max comparable to the radius at long t_c and high alpha, which the paper
+        // met too) is left out of the figure and its fits, and the output says so; any
+        // other failure is an error (exit 3, as `sweep`).
         for (const auto& fail : r.failures)
             std::cerr << "point left out (run failed): " << fail << '\n';
+        if (!r.failures.empty())
+            std::cout << fmt::format("{}: {} point(s) left out by design: their runs failed ({} a "
+                                     "physics breakdown; listed on stderr and as \"failures\" in "
+                                     "{}/{}-results.json)\n",
+                                     f, r.failures.size(),
+                                     r.unexpected_failures
+                                         ? fmt::format("{} not", r.unexpected_failures)
+                                         : std::string("each"),
+                                     o.out_dir, f);
+        if (r.unexpected_failures && first_unexpected.empty()) first_unexpected = r.failures.back();
+        unexpected += r.unexpected_failures;
         std::cout << fmt::format("{}: {}/{}.png, .svg; numbers in {}/{}-results.json\n", f,
                                  o.out_dir, f, o.out_dir, f);
     }
+    if (unexpected)
+        throw SimulationError(fmt::format("{} run(s) failed for another reason than a physics "
+                                          "breakdown (listed above; one: {}); rerun to retry them",
+                                          unexpected, first_unexpected));
+    return 0;
+}
+
+int cmd_study(const std::string& name, StudyOptions o, bool quiet) {
+    if (o.out_dir.empty()) o.out_dir = fmt::format("study-{}{}", name, o.quick ? "-quick" : "");
+    Progress progress(!quiet && isatty(STDERR_FILENO));
+    const auto r = run_study(name, o, [&](std::size_t done, std::size_t total) {
+        progress.update(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+    });
+    progress.finish();
+    for (const auto& line : r.summary) std::cout << line << '\n';
+    for (const auto& fail : r.failures)
+        std::cerr << "point left out (run failed): " << fail << '\n';
+    std::cout << fmt::format("study {}: {}/study3d.png, .svg; numbers in {}/study3d-results.json\n",
+                             name, o.out_dir, o.out_dir);
     return 0;
 }
 
@@ -236,18 +321,20 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                             {"yscale", linear ? "linear" : "log"},
                             {"series", nlohmann::json::array()}};
     std::size_t n = 0;
-    for (const char* engine : {"md", "ed"}) {
-        const std::string cond =
-            fmt::format("engine = '{}'{}", engine, where.empty() ? "" : " AND (" + where + ")");
+    for (const char* engine : {"md", "ed", "lammps"}) {
         std::vector<double> xs, ys;
-        for (const auto& row : store.select_numbers({x, y}, cond)) {
+        for (const auto& row : store.select_numbers({x, y}, where, {"--x", "--y"},
+                                                    fmt::format("engine = '{}'", engine))) {
             if (!row[0] || !row[1] || (!linear && (*row[0] <= 0 || *row[1] <= 0))) continue;
             xs.push_back(*row[0]);
             ys.push_back(*row[1]);
         }
         n += xs.size();
         if (!xs.empty())
-            panel["series"].push_back(figure_series(engine, xs, ys, {}, engine[0] == 'm' ? "o" : "x"));
+            panel["series"].push_back(figure_series(engine, xs, ys, {},
+                                                    engine[0] == 'm'   ? "o"
+                                                    : engine[0] == 'e' ? "x"
+                                                                       : "s"));
     }
     if (n == 0) throw InputError(fmt::format("plot {}: no stored run has both {} and {}{}", dir, x, y,
                                              linear ? "" : " > 0 (log axes)"));
@@ -268,25 +355,38 @@ int main(int argc, char** argv) {
     std::string out_dir;
     bool quiet = false, json = false;
     auto add_common = [](CLI::App* sub, CommonArgs& a) {
-        sub->add_option("scenario", a.scenario, "scenario file (TOML)")->required();
+        sub->add_option("scenario", a.scenario, "scenario file (TOML)")
+            ->check(non_empty())
+            ->required();
         sub->add_option("--engine", a.engine, "override the scenario's engine")
-            ->check(CLI::IsMember({"md", "ed"}));
+            ->check(CLI::IsMember({"md", "ed", "lammps"}));
         sub->add_option("--set", a.sets, "override a key: key.path=value (TOML value)");
+        sub->add_flag("--force", a.force,
+                      "run although the estimated memory or work exceeds its limit "
+                      "(docs/reliability.md)");
     };
     auto* run = app.add_subcommand("run", "run one simulation and write its results");
     add_common(run, run_args);
-    run->add_option("--out", out_dir, "output directory (new or empty; default: a fresh "
-                                      "<scenario>-<engine>.out[.N])");
+    run->add_option("--out", out_dir,
+                    "output directory (new or empty; default: a fresh "
+                    "<scenario>-<engine>.out[.N])")
+        ->check(non_empty());
     run->add_flag("--quiet", quiet, "no progress line");
+    auto* threads = run->add_option("--threads", run_args.threads,
+                                    "threads of the run (run.threads; 0 = every core, the "
+                                    "default); results do not depend on it");
     std::string resume_dir;
     std::vector<std::string> resume_sets;
-    bool resume_other = false, resume_quiet = false;
+    bool resume_other = false, resume_quiet = false, resume_force = false;
     auto* resume = app.add_subcommand(
         "resume", "continue a stopped run (or extend a finished one) from DIR/checkpoint, bit "
                   "for bit");
     resume->add_option("dir", resume_dir, "the run's output directory")->required();
     resume->add_option("--set", resume_sets,
                        "change run.measure_cycles (to extend the run) or an output.* key");
+    resume->add_flag("--force", resume_force,
+                     "resume although the estimated memory or work exceeds its limit "
+                     "(docs/reliability.md)");
     resume->add_flag("--allow-different-machine", resume_other,
                      "continue a checkpoint from another build or CPU (no longer the same bits)");
     resume->add_flag("--quiet", resume_quiet, "no progress line");
@@ -301,23 +401,44 @@ int main(int argc, char** argv) {
                                               "fit, draw PNG and SVG");
     paper->add_option("figure", paper_figure, "fig1, fig2, fig3, fig4, fig5 or all")->required();
     paper->add_flag("--quick", paper_options.quick, "fewer points and cycles (minutes)");
-    paper->add_option("--out", paper_options.out_dir,
-                      "output directory (default paper-FIG[-quick]; an existing one is resumed)");
+    paper
+        ->add_option("--out", paper_options.out_dir,
+                     "output directory (default paper-FIG[-quick]; an existing one is resumed)")
+        ->check(non_empty());
     paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)");
     paper->add_flag("--quiet", paper_quiet, "no progress line");
+
+    std::string study_name;
+    StudyOptions study_options;
+    bool study_quiet = false;
+    auto* study = app.add_subcommand("study", "a study beyond the paper (3d: the scaling of "
+                                              "h_cm - h_cm0 in 3D beds): sweeps, fits, figures");
+    study->add_option("name", study_name, "3d")->required()->check(CLI::IsMember(study_names()));
+    study->add_flag("--quick", study_options.quick, "fewer points and cycles (minutes)");
+    study->add_option("--out", study_options.out_dir,
+                      "output directory (default study-NAME[-quick]; an existing one is resumed)");
+    study->add_option("--jobs", study_options.jobs, "worker threads (default: all cores)");
+    study->add_flag("--quiet", study_quiet, "no progress line");
 
     std::string plot_dir, plot_x = "A0_omega", plot_y = "delta_h", plot_where, plot_out;
     bool plot_linear = false;
     auto* plot = app.add_subcommand("plot", "plot two stored observables of a sweep directory");
-    plot->add_option("dir", plot_dir, "sweep directory (with sweep.sqlite)")->required();
-    plot->add_option("--x", plot_x, "x: a store column or SQL expression (default A0_omega)");
-    plot->add_option("--y", plot_y, "y: a store column or SQL expression (default delta_h)");
+    plot->add_option("dir", plot_dir, "sweep directory (with sweep.sqlite)")
+        ->check(non_empty())
+        ->required();
+    plot->add_option("--x", plot_x, "x: a store column or SQL expression (default A0_omega)")
+        ->check(non_empty());
+    plot->add_option("--y", plot_y, "y: a store column or SQL expression (default delta_h)")
+        ->check(non_empty());
     plot->add_option("--where", plot_where, "SQL condition on the runs table");
-    plot->add_option("--out", plot_out, "output base name (default DIR/plot-Y-vs-X)");
+    plot->add_option("--out", plot_out, "output base name (default DIR/plot-Y-vs-X)")
+        ->check(non_empty());
     plot->add_flag("--linear", plot_linear, "linear axes (default log-log)");
 
     std::function<int()> analysis_action;
     vibrobed::add_analysis_commands(app, analysis_action, &stop_request);
+    std::function<int()> lammps_action;
+    vibrobed::add_lammps_commands(app, lammps_action);
 
     try {
         app.parse(argc, argv);
@@ -331,16 +452,20 @@ int main(int argc, char** argv) {
         std::cerr << "error: " << e.what() << '\n';
         return 2;
     }
+    run_args.threads_given = threads->count() > 0;
     // The CLI, not the library, owns the process's signals.
     install_stop_handlers();
     paper_options.cancel = &stop_request;
     try {
         if (*run) return cmd_run(run_args, out_dir, quiet);
-        if (*resume) return cmd_resume(resume_dir, resume_sets, resume_other, resume_quiet);
+        if (*resume)
+            return cmd_resume(resume_dir, resume_sets, resume_other, resume_force, resume_quiet);
         if (*check) return cmd_check(check_args, json);
         if (*paper) return cmd_paper(paper_figure, paper_options, paper_quiet);
+        if (*study) return cmd_study(study_name, study_options, study_quiet);
         if (*plot) return cmd_plot(plot_dir, plot_x, plot_y, plot_where, plot_out, plot_linear);
         if (analysis_action) return analysis_action();
+        if (lammps_action) return lammps_action();
     } catch (const vibrobed::InputError& e) {
         std::cerr << "error: " << e.what() << '\n';
         return 2;

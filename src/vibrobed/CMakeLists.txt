@@ -21,7 +21,7 @@ add_library(vibrobed_observe INTERFACE)
 target_link_libraries(vibrobed_observe INTERFACE vibrobed_core)
 
 add_library(vibrobed_scenario STATIC scenario/scenario.cpp scenario/box.cpp scenario/packing.cpp
-            scenario/contact_spec.cpp scenario/initial_state.cpp)
+            scenario/contact_spec.cpp scenario/initial_state.cpp scenario/state_validation.cpp)
 target_link_libraries(vibrobed_scenario PUBLIC vibrobed_core PRIVATE fmt::fmt)
 vibrobed_warnings(vibrobed_scenario)
 
@@ -30,9 +30,11 @@ add_library(vibrobed_contact STATIC contact/spring_dashpot.cpp contact/hertz.cpp
 target_link_libraries(vibrobed_contact PUBLIC vibrobed_scenario PRIVATE fmt::fmt)
 vibrobed_warnings(vibrobed_contact)
 
-add_library(vibrobed_md STATIC md/md_engine.cpp)
+# Threads in the MD engine: OpenMP from GCC (libgomp, part of the compiler's packages).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+add_library(vibrobed_md STATIC md/md_engine.cpp md/cell_list.cpp)
 target_link_libraries(vibrobed_md PUBLIC vibrobed_contact vibrobed_scenario vibrobed_observe
-                                  PRIVATE fmt::fmt)
+                                  PRIVATE fmt::fmt OpenMP::OpenMP_CXX)
 vibrobed_warnings(vibrobed_md)
 # sqrt without the errno branch; no result changes.
 target_compile_options(vibrobed_md PRIVATE -fno-math-errno)
@@ -46,6 +48,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 add_library(vibrobed_io STATIC io/scenario_toml.cpp io/writers.cpp io/summary.cpp
+                               io/state_csv.cpp io/text_file.cpp io/output_check.cpp
                                io/trajectory.cpp io/trajectory_xyz.cpp io/trajectory_h5md.cpp
                                io/trajectory_vtk.cpp io/checkpoint.cpp
                                io/scenario_document.cpp io/profile_table.cpp)
@@ -53,7 +56,7 @@ target_link_libraries(vibrobed_io PUBLIC vibrobed_scenario vibrobed_observe nloh
                                   PRIVATE tomlplusplus::tomlplusplus fmt::fmt PkgConfig::HDF5)
 vibrobed_warnings(vibrobed_io)
 
-add_library(vibrobed_runner STATIC runner/run.cpp runner/run_output.cpp runner/checkpoint.cpp)
+add_library(vibrobed_runner STATIC runner/run.cpp runner/preflight.cpp runner/run_output.cpp runner/checkpoint.cpp)
 target_link_libraries(vibrobed_runner PUBLIC vibrobed_io vibrobed_md PRIVATE fmt::fmt)
 if(TARGET vibrobed_ed)
   target_link_libraries(vibrobed_runner PUBLIC vibrobed_ed)
@@ -61,9 +64,17 @@ if(TARGET vibrobed_ed)
 endif()
 vibrobed_warnings(vibrobed_runner)
 
+# LAMMPS as an external engine (docs/lammps.md): export a scenario as an input deck, run
+# the program, import its output. Uses the runner's protocol and observables, no engine.
+add_library(vibrobed_lammps STATIC lammps/lammps_export.cpp lammps/lammps_import.cpp
+                                   lammps/lammps_run.cpp)
+target_link_libraries(vibrobed_lammps PUBLIC vibrobed_runner PRIVATE fmt::fmt)
+vibrobed_warnings(vibrobed_lammps)
+
 add_subdirectory(analysis)
 add_subdirectory(paper)
 
 # The whole library for users (exported as vibrobed::vibrobed): runs, engines, sweeps, fits.
 add_library(vibrobed INTERFACE)
-target_link_libraries(vibrobed INTERFACE vibrobed_runner vibrobed_analysis)
+target_link_libraries(vibrobed INTERFACE vibrobed_runner vibrobed_lammps vibrobed_analysis)
+add_subdirectory(study)

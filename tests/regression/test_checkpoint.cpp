@@ -61,7 +61,9 @@ nlohmann::json untimed(nlohmann::json j) {
 }
 
 std::string final_csv(const RunResult& r) {
-    return final_state_csv(std::get<Snapshot<2>>(r.final_state));
+    return std::visit(
+        [](const auto& snap) { return final_state_csv(snap, nlohmann::json::object()); },
+        r.final_state);
 }
 
 class Checkpoint : public ::testing::Test {

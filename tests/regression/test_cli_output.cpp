@@ -94,7 +94,7 @@ TEST_F(CliOutput, CheckPrintsSymbolsUnitsAndFourDigits) {
         std::istringstream fields(line);
         std::string symbol, value;
         fields >> symbol >> value;
-        if (symbol == "T/t_MD") continue;
+        if (symbol == "T/t_MD" || symbol == "resources") continue;
         const std::string mantissa = value.substr(0, value.find('e'));
         std::string digits;
         for (const char c : mantissa)

@@ -2,6 +2,7 @@
 // particles.stacking; what is refused (one line naming key, value and rule), the resolved
 // JSON (2D unchanged, 3D round trip) and the extended-XYZ cell.
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/analysis/run_id.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/observe/resting_height.hpp"
@@ -156,7 +157,7 @@ TEST(ScenarioGeometry, ValidationOfProgrammaticScenarios) {
     s.box.depth = 5e-3;
     s.contact = ContactSpec::linear(0.9, 0.95, 1e-5);
     ASSERT_FALSE(s.problems().empty());
-    EXPECT_NE(s.problems().front().find("box.depth"), std::string::npos);
+    EXPECT_NE(std::string(s.problems().front().what()).find("box.depth"), std::string::npos);
     s.dim = 3;
     EXPECT_TRUE(s.problems().empty());
     s.box.shape = BoxShape::cylinder;
@@ -164,7 +165,7 @@ TEST(ScenarioGeometry, ValidationOfProgrammaticScenarios) {
     s.box.width = s.box.depth = 0.0;
     s.box.radius = 0.3e-3;
     ASSERT_EQ(s.problems().size(), 1u);
-    EXPECT_NE(s.problems().front().find("box.radius"), std::string::npos);
+    EXPECT_NE(std::string(s.problems().front().what()).find("box.radius"), std::string::npos);
     s.box.radius = 3e-3;
     EXPECT_TRUE(s.problems().empty());
     s.dim = 1;
@@ -187,9 +188,11 @@ TEST(ScenarioGeometry, LatticeThatDoesNotFitUnderALidIsRefused) {
 }
 
 TEST(ScenarioGeometry, ResolvedJson2DIsUnchanged) {
-    // The resolved scenario of a 2D file, which run ids hash: no 3D key appears.
+    // The resolved scenario of a 2D file: no 3D key appears, and an open top has no height;
+    // the run id hashes it as it did before either (height 0 with an open top).
     const auto j = resolved_json(parse_scenario(kBed2));
-    EXPECT_EQ(j["box"].dump(),
+    EXPECT_EQ(j["box"].dump(), R"({"bottom":"plate","sides":"walls","top":"open","width":0.013})");
+    EXPECT_EQ(run_id_scenario(j)["box"].dump(),
               R"({"bottom":"plate","height":0.0,"sides":"walls","top":"open","width":0.013})");
     EXPECT_FALSE(j["particles"].contains("stacking"));
     EXPECT_EQ(j["dimension"], 2);
@@ -204,8 +207,11 @@ TEST(ScenarioGeometry, ResolvedJson3DAnd1DRoundTrip) {
         std::vector<std::string> sets{"dimension=" + j["dimension"].dump()};
         for (const auto& [table, body] : j.items()) {
             if (!body.is_object()) continue;
-            for (const auto& [k, v] : body.items())
+            for (const auto& [k, v] : body.items()) {
+                // An open top's resolved height is 0, a key the file may not give.
+                if (table == "box" && k == "height" && body["top"] == "open") continue;
                 sets.push_back(table + "." + k + "=" + v.dump());
+            }
         }
         const auto c2 = parse_scenario("", ".", sets);
         EXPECT_EQ(resolved_json(c2), j) << text;
@@ -268,8 +274,8 @@ TEST(ScenarioGeometry, TrajectoryCellIsTheContainer) {
 }
 
 TEST(ScenarioGeometry, ThreeDimensionalExamplesParseAndPack) {
-    // examples/3d: the layers and X stated in their headers, and a lattice that fits. (They
-    // are not run: the engines do not run 3D yet.)
+    // examples/3d: the layers and X stated in their headers, and a lattice that fits (the
+    // test of every example runs them, tests/regression/test_cli.cpp).
     struct Example {
         const char* file;
         double layers; // N / n_b

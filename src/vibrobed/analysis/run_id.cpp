@@ -14,23 +14,34 @@ nlohmann::json run_id_scenario(const nlohmann::json& resolved_scenario) {
         if (k.hashed_as.empty()) s[table].erase(key);
         else s[table][key] = nlohmann::json::parse(k.hashed_as);
     }
+    // The resolved scenario leaves box.height out with an open top; ids were made when it
+    // was written as 0 there, and keep that form.
+    if (s.is_object() && s.contains("box") && s["box"].is_object() && !s["box"].contains("height") &&
+        s["box"].value("top", "") == "open")
+        s["box"]["height"] = 0.0;
     return s;
 }
 
 std::string run_id_text(const nlohmann::json& resolved_scenario, std::string_view engine,
-                        std::string_view version) {
+                        std::string_view version, const nlohmann::json& inputs) {
     // nlohmann::json objects are std::map-ordered, so dump() is canonical.
     std::string text = run_id_scenario(resolved_scenario).dump();
     text += '\n';
     text += engine;
     text += '\n';
     text += version;
+    // Without input files the text (and so every id) is what it was before inputs
+    // entered the id.
+    if (inputs.is_object() && !inputs.empty()) {
+        text += "\ninputs ";
+        text += inputs.dump();
+    }
     return text;
 }
 
 std::string make_run_id(const nlohmann::json& resolved_scenario, std::string_view engine,
-                        std::string_view version) {
-    return fmt::format("{:016x}", fnv1a64(run_id_text(resolved_scenario, engine, version)));
+                        std::string_view version, const nlohmann::json& inputs) {
+    return fmt::format("{:016x}", fnv1a64(run_id_text(resolved_scenario, engine, version, inputs)));
 }
 
 } // namespace vibrobed

@@ -46,7 +46,10 @@ StoreFit fit_store(const StoreFitRequest& a) {
     const bool want_error = a.y_error != "none";
     const std::string err_name = a.y_error.empty() ? a.y + "_error" : a.y_error;
     if (want_error) exprs.push_back(quantity_sql(err_name, "--y-error"));
-    const auto rows = store.select_numbers(exprs, a.where);
+    std::vector<std::string> labels = {"--x", "--y"};
+    if (a.collapse) labels.push_back("--x2");
+    labels.push_back("--y-error");
+    const auto rows = store.select_numbers(exprs, a.where, labels);
 
     StoreFit out;
     out.store = path;

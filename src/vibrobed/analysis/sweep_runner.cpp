@@ -1,10 +1,14 @@
 #include "vibrobed/analysis/sweep_runner.hpp"
 
+#include "vibrobed/analysis/run_claim.hpp"
 #include "vibrobed/analysis/run_directory.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/checkpoint.hpp"
+#include "vibrobed/io/output_check.hpp"
+#include "vibrobed/io/text_file.hpp"
 #include "vibrobed/io/writers.hpp"
+#include "vibrobed/lammps/lammps_run.hpp"
 #include "vibrobed/runner/run.hpp"
 
 #include <atomic>
@@ -15,12 +19,24 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <variant>
 
 namespace vibrobed {
 namespace fs = std::filesystem;
 
 std::string store_path_for(const std::string& out_dir, const std::string& store_path) {
     return store_path.empty() ? (fs::path(out_dir) / "sweep.sqlite").string() : store_path;
+}
+
+void prepare_sweep_directory(const std::string& out_dir) {
+    std::error_code ec;
+    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+        throw InputError(fmt::format("--out {}: exists and is not a directory", out_dir));
+    try {
+        create_directories_durably((fs::path(out_dir) / "runs").string());
+    } catch (const std::runtime_error& e) {
+        throw InputError(fmt::format("--out {}: cannot be created ({})", out_dir, e.what()));
+    }
 }
 
 namespace {
@@ -56,9 +72,24 @@ RunRecord execute(const PlannedRun& p, const std::string& out_dir, const CancelT
     r.engine = engine_name(p.config.engine);
     r.version = version;
     r.scenario = p.scenario;
+    r.inputs = p.inputs;
     r.params = p.point.params;
     r.point_index = static_cast<std::int64_t>(p.point.index);
     r.started_at = utc_now_iso8601();
+    if (p.config.engine == EngineKind::lammps) {
+        // LAMMPS runs in the run directory's lammps/ (its deck and output stay there).
+        const auto dir = fs::path(run_directory_path(out_dir, p.run_id)) / "lammps";
+        const LammpsImport run = run_lammps(p.config, dir.string(), cancel);
+        r.finished_at = utc_now_iso8601();
+        r.summary = lammps_summary(run);
+        r.summary.scenario = p.scenario;
+        r.profile_csv = profile_csv(run.result.measurement, p.scenario);
+        if (p.config.output.timeseries)
+            r.timeseries_csv = timeseries_csv(run.result.measurement, p.scenario);
+        r.final_csv = std::visit([&](const auto& s) { return final_state_csv(s, p.scenario); },
+                                 run.result.final_state);
+        return r;
+    }
     RunCallbacks callbacks;
     callbacks.cancel = cancel;
     // A run in flight saves its state in its run directory (every
@@ -71,14 +102,17 @@ RunRecord execute(const PlannedRun& p, const std::string& out_dir, const CancelT
     const auto saved = usable_checkpoint(callbacks.checkpoint.path);
     if (saved) callbacks.resume = &*saved;
     resumed = saved.has_value();
-    const RunResult result = run_scenario(p.config, callbacks);
+    // One point per core: a point uses one thread unless run.threads says otherwise.
+    RunConfig config = p.config;
+    if (!config.run.threads) config.run.threads = 1;
+    const RunResult result = run_scenario(config, callbacks);
     r.finished_at = utc_now_iso8601();
     r.summary = make_summary(p.config, result);
     r.profile_csv = profile_csv(result.measurement, p.scenario);
     if (p.config.output.timeseries)
         r.timeseries_csv = timeseries_csv(result.measurement, p.scenario);
-    if (const auto* s2 = std::get_if<Snapshot<2>>(&result.final_state))
-        r.final_csv = final_state_csv(*s2);
+    r.final_csv = std::visit([&](const auto& s) { return final_state_csv(s, p.scenario); },
+                             result.final_state);
     return r;
 }
 
@@ -120,7 +154,7 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
                       const std::function<void(const SweepProgress&)>& progress) {
     SweepReport rep;
     rep.planned = plan.size();
-    create_directories_durably((fs::path(o.out_dir) / "runs").string());
+    prepare_sweep_directory(o.out_dir);
     std::unique_ptr<ResultsStore> store;
     std::vector<const PlannedRun*> todo;
     if (o.use_store) {
@@ -148,6 +182,26 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
 
     std::size_t jobs = o.jobs ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
     jobs = std::min(jobs, std::max<std::size_t>(1, todo.size()));
+    // Space for what the runs write (run directories, and the store holds it again) and
+    // memory for jobs runs at once: fewer workers if the largest runs would not fit.
+    double output = 0.0, largest = 0.0;
+    for (const auto* p : todo) {
+        output += (o.use_store ? 2.0 : 1.0) * p->estimate.output_bytes;
+        largest = std::max(largest, p->estimate.memory_bytes);
+    }
+    if (!todo.empty()) check_output_directory(o.out_dir, output, "--out");
+    if (!o.limits.force && o.limits.memory_bytes && largest > 0.0) {
+        const auto fit =
+            static_cast<std::size_t>(std::max(1.0, std::floor(*o.limits.memory_bytes / largest)));
+        if (fit < jobs) {
+            rep.jobs_note = fmt::format("{} workers instead of {}: the largest run needs about {} "
+                                        "of the {} {}",
+                                        fit, jobs, byte_text(largest),
+                                        byte_text(*o.limits.memory_bytes), o.limits.memory_source);
+            jobs = fit;
+        }
+    }
+    rep.jobs = jobs;
     std::atomic<std::size_t> next{0};
     std::mutex mutex; // guards store, rep and progress
     SweepProgress prog;
@@ -170,6 +224,25 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             const PlannedRun& p = *todo[k];
             std::string kind, message;
             try {
+                // Claim the run; another process (a second sweep on this directory, another
+                // shard) may hold it, or may have finished it since the plan was made.
+                const RunClaim claim(o.out_dir, p.run_id);
+                bool elsewhere = !claim.claimed();
+                if (!elsewhere) {
+                    const std::lock_guard lock(mutex);
+                    if (store && store->contains(p.run_id))
+                        elsewhere = true;
+                    else if (auto rec = finished_directory(o.out_dir, p.run_id)) {
+                        if (store) store->insert(*rec, "resume");
+                        elsewhere = true;
+                    }
+                }
+                if (elsewhere) {
+                    const std::lock_guard lock(mutex);
+                    ++rep.elsewhere;
+                    finish(true);
+                    continue;
+                }
                 bool resumed = false;
                 RunRecord r = execute(p, o.out_dir, o.cancel, resumed);
                 write_run_directory(o.out_dir, r);
@@ -215,6 +288,7 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             }
             ++rep.failed;
             rep.failures.push_back(p.run_id + ": " + message);
+            rep.failure_kinds.push_back(kind);
             finish(false);
         }
     };

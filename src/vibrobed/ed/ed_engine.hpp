@@ -48,8 +48,9 @@ struct EdCollisionRules {
 };
 EdCollisionRules ed_collision_rules(const Scenario& scenario, const EdOptions& options);
 
-/// One bead's hot state, one cache line in 2D.
-template <int Dim> struct EdBead {
+/// One bead's hot state: 64 bytes in 2D, aligned to one cache line (a pair prediction
+/// reads all of it).
+template <int Dim> struct alignas(Dim == 2 ? 64 : alignof(double)) EdBead {
     Vec<Dim> pos;              ///< position at local time t [m]
     Vec<Dim> vel;              ///< velocity at local time t [m/s]
     double t = 0.0;            ///< local time [s]
@@ -68,6 +69,8 @@ template <int Dim> struct EdBead {
         f("prev", s.prev);
     }
 };
+
+static_assert(sizeof(EdBead<2>) == 64, "a 2D bead is one cache line");
 
 /// Event counters of the ED engine.
 struct EdCounters {
@@ -96,10 +99,21 @@ template <int Dim> struct EdParams {
     double t_c = 0.0;       ///< TC-model time [s]
     double tc_min_dt = 0.0; ///< lower end of the TC window [s]
     double v_rest = 0.0;    ///< resting speed [m/s]
-    double width = 0.0, height = 0.0;
+    /// Horizontal extent L_k [m] of axis k < Dim - 1 (the box's width and depth; 2R, the
+    /// bounding box, for a cylinder); H [m], the lid height or vertical period.
+    std::array<double, (Dim > 1 ? Dim - 1 : 1)> extent{};
+    double height = 0.0;
+    /// A vertical cylinder (3D): its curved wall of radius R [m] around the axis
+    /// x = y = cylinder_axis [m] replaces the flat side walls.
+    bool cylinder = false;
+    double cylinder_radius = 0.0, cylinder_axis = 0.0;
+    /// Per horizontal cell column (flat index c_x + n_x c_y): the cylinder wall can be
+    /// reached from it (some point of the column is at least R - r_max from the axis).
+    std::vector<std::uint8_t> wall_column;
     double period = 1.0;    ///< plate period 1/f, or 1 s for a resting plate [s]
     bool use_tc = false, has_plate = true, has_lid = false, moving_plate = false;
     bool periodic_sides = false, periodic_vertical = false;
+    bool any_periodic = false; ///< some axis of the cell grid is periodic
     double max_radius = 0.0;
     double inertia_factor = 0.4; ///< q: I = q m r^2
     int plate_rows = 0;     ///< rows 0..plate_rows-1 can touch the plate
@@ -236,7 +250,21 @@ template <int Dim> class EdEngine {
                              double horizon, ed::Event& best) const;
     void schedule(std::int32_t i);
     void collide_pair(std::int32_t i, std::int32_t j, double t);
+    /// Face index of the cylinder's curved wall in Wall events (the flat faces are
+    /// 0 .. 2 Dim - 1, as in cross()).
+    static constexpr int kCylinderFace = 2 * Dim;
     void collide_wall(std::int32_t i, int face, double t);
+    /// The cylinder's curved wall (kCylinderFace): reflection with the inward normal at the
+    /// contact point, then at least kCylinderMinInwardSpeed |v_h| radially inward.
+    void collide_cylinder(std::int32_t i);
+    /// Smallest radial speed towards the axis [relative to |v_h|] after a cylinder
+    /// collision: a bead reflected at grazing incidence (or sent along the wall by a pair
+    /// collision) would otherwise leave with a radial velocity lost in rounding, outward or
+    /// zero, and its next wall time would be 0 again or miss the circle. 1e-6 |v_h| keeps the
+    /// chord's quadratic well conditioned (positions on the wall carry a relative error of
+    /// about 1e-16, i.e. sin psi of 1e-8); it changes the energy by at most 1e-12 of the
+    /// bead's horizontal kinetic energy, and only at grazing incidence.
+    static constexpr double kCylinderMinInwardSpeed = 1e-6;
     void collide_plate(std::int32_t i, double t);
     /// Applies rule between bead i and an infinite-mass partner moving with wall_velocity
     /// along the unit normal n (from the wall to the bead).
@@ -261,11 +289,12 @@ template <int Dim> class EdEngine {
         std::int32_t j;
         std::uint64_t stamp;
     };
-    /// Scans the beads of flat cell `cell` (image shift `shift` [m]) for pair events of
-    /// bead i, keeping the earliest in (best_time, best_j, best_stamp).
+    /// Scans the beads of a cell's list, starting with bead `first` (-1: empty; image shift
+    /// `shift` [m]), for pair events of bead i, keeping the earliest in (best_time, best_j,
+    /// best_stamp).
     template <bool Shifted>
     void scan_cell(std::int32_t i, double t, const Vec<Dim>& ri, const Vec<Dim>& vi,
-                   std::int32_t cell, const Vec<Dim>& shift, const LastPartner& last,
+                   std::int32_t first, const Vec<Dim>& shift, const LastPartner& last,
                    double& best_time, std::int32_t& best_j, std::uint64_t& best_stamp) const;
 
     EdParams<Dim> params_;

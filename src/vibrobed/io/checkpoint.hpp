@@ -8,8 +8,8 @@
 //   | u64 P | payload: P bytes of named fields | u64 FNV-1a-64 of every byte before it.
 // A named field is u16 name length, the name, u64 value length, the value. A value is
 // encoded by its type: numbers and enums as their bytes, arrays element by element,
-// std::vector and std::string as a u64 count then the elements, Vec<Dim> as its components,
-// and an aggregate through its field visitor (below): as named fields when it is a field
+// std::vector and std::string as a u64 count then the elements, std::optional as a bool
+// (present) then the value if present, Vec<Dim> as its components, and an aggregate through its field visitor (below): as named fields when it is a field
 // itself, as its values alone inside a vector.
 //
 // Field visitors. A state aggregate lists its fields once, next to its definition:
@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -48,6 +49,8 @@ template <class T> struct is_std_array : std::false_type {};
 template <class T, std::size_t N> struct is_std_array<std::array<T, N>> : std::true_type {};
 template <class T> struct is_std_vector : std::false_type {};
 template <class T, class A> struct is_std_vector<std::vector<T, A>> : std::true_type {};
+template <class T> struct is_std_optional : std::false_type {};
+template <class T> struct is_std_optional<std::optional<T>> : std::true_type {};
 template <class T> struct is_vec : std::false_type {};
 template <int D> struct is_vec<Vec<D>> : std::true_type {};
 template <class T> inline constexpr bool is_raw = std::is_arithmetic_v<T> || std::is_enum_v<T>;
@@ -86,6 +89,10 @@ class Writer {
             if constexpr (is_raw<typename T::value_type>) raw(v.data(), sizeof(v[0]) * v.size());
             else
                 for (const auto& x : v) value(x);
+        } else if constexpr (is_std_optional<T>::value) {
+            const bool present = v.has_value();
+            value(present);
+            if (present) value(*v);
         } else if constexpr (is_vec<T>::value) {
             value(v.c);
         } else if constexpr (HasFields<const T>) {
@@ -147,6 +154,16 @@ class Reader {
             if constexpr (is_raw<typename T::value_type>) raw(v.data(), sizeof(v[0]) * v.size());
             else
                 for (auto& x : v) value(x);
+        } else if constexpr (is_std_optional<T>::value) {
+            std::uint8_t present = 0;
+            raw(&present, sizeof present);
+            if (present > 1) fail("an optional value's flag is neither 0 nor 1");
+            if (present) {
+                v.emplace();
+                value(*v);
+            } else {
+                v.reset();
+            }
         } else if constexpr (is_vec<T>::value) {
             value(v.c);
         } else if constexpr (HasFields<T>) {

@@ -3,10 +3,14 @@
 // Scenario plus engine choice, engine options, the measurement protocol and output choices.
 #include "vibrobed/core/engine_kind.hpp"
 #include "vibrobed/ed/ed_options.hpp"
+#include "vibrobed/lammps/lammps_options.hpp"
+#include "vibrobed/io/state_csv.hpp"
 #include "vibrobed/md/md_options.hpp"
 #include "vibrobed/scenario/scenario.hpp"
 
 #include <cstddef>
+#include <optional>
+#include <memory>
 #include <string>
 
 namespace vibrobed {
@@ -22,6 +26,11 @@ struct RunSpec {
     std::size_t samples_per_cycle = 16;
     /// Cycle period T [s] when there is no drive frequency (e.g. a free gas); else 1/f.
     double cycle_period = 0.0;
+    /// Threads of the run (run.threads; MD: the force loop, the integrator and the neighbour
+    /// search; 0 = every core). Not given: every core for a single run, 1 for each point of
+    /// a sweep (which runs one point per core). Results do not depend on it, bit for bit, so
+    /// it stays out of the run id.
+    std::optional<std::size_t> threads;
 };
 
 /// Scenario keys [output].
@@ -50,8 +59,13 @@ struct RunConfig {
     double damping = 0.0;
     MdOptions md;
     EdOptions ed;
+    /// How engine = "lammps" launches LAMMPS (ignored by the other engines).
+    LammpsOptions lammps;
     RunSpec run;
     OutputSpec output;
+    /// The state CSV of particles.initial, read once when the scenario is parsed (so the
+    /// run uses exactly the bytes whose digest is in its run id); null for packings.
+    std::shared_ptr<const StateFile> initial_file;
 
     /// Cycle period T [s]: 1/f, or run.cycle_period without a drive frequency.
     [[nodiscard]] double period() const {

@@ -2,6 +2,7 @@
 
 #include "vibrobed/contact/spring_dashpot.hpp"
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/io/text_file.hpp"
 #include "vibrobed/io/toml_render.hpp"
 #include "vibrobed/io/trajectory.hpp"
 
@@ -11,6 +12,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -32,9 +35,10 @@ class Reader {
     std::optional<double> number(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
+        // A negative zero is read as zero (it would print as "-0" in messages).
         if (auto i = n->as_integer()) return static_cast<double>(i->get());
-        if (auto f = n->as_floating_point()) return f->get();
-        throw InputError(fmt::format("{} = {}: must be a number", key(k), render(*n)));
+        if (auto f = n->as_floating_point()) return f->get() == 0.0 ? 0.0 : f->get();
+        throw InputError(key(k), render(*n), "must be a number");
     }
     double number(const std::string& k, double dflt) { return number(k).value_or(dflt); }
 
@@ -42,26 +46,26 @@ class Reader {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto i = n->as_integer()) return i->get();
-        throw InputError(fmt::format("{} = {}: must be an integer", key(k), render(*n)));
+        throw InputError(key(k), render(*n), "must be an integer");
     }
     std::size_t count(const std::string& k, std::size_t dflt, std::int64_t min = 0) {
         const auto v = integer(k);
         if (!v) return dflt;
         if (*v < min)
-            throw InputError(fmt::format("{} = {}: must be an integer >= {}", key(k), *v, min));
+            throw InputError(key(k), number_text(*v), fmt::format("must be an integer >= {}", min));
         return static_cast<std::size_t>(*v);
     }
     std::optional<bool> boolean(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto b = n->as_boolean()) return b->get();
-        throw InputError(fmt::format("{} = {}: must be true or false", key(k), render(*n)));
+        throw InputError(key(k), render(*n), "must be true or false");
     }
     std::optional<std::string> string(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto s = n->as_string()) return s->get();
-        throw InputError(fmt::format("{} = {}: must be a string", key(k), render(*n)));
+        throw InputError(key(k), render(*n), "must be a string");
     }
     /// A string from a closed set.
     template <class E>
@@ -73,13 +77,13 @@ class Reader {
         std::string allowed;
         for (const auto& [name, value] : options)
             allowed += (allowed.empty() ? "\"" : ", \"") + name + "\"";
-        throw InputError(fmt::format("{} = \"{}\": must be one of {}", key(k), *s, allowed));
+        throw InputError(key(k), "\"" + *s + "\"", "must be one of " + allowed);
     }
     Reader sub(const std::string& k) {
         const toml::node* n = get(k);
         if (!n) return Reader(nullptr, key(k) + ".");
         if (!n->is_table())
-            throw InputError(fmt::format("{} = {}: must be a table [{}]", key(k), render(*n), key(k)));
+            throw InputError(key(k), render(*n), fmt::format("must be a table [{}]", key(k)));
         return Reader(n->as_table(), key(k) + ".");
     }
     /// Throws for the first key never read.
@@ -90,7 +94,7 @@ class Reader {
             if (!used_.count(name)) {
                 std::string list;
                 for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-                throw InputError(fmt::format("{}: unknown key (allowed here: {})", key(name), list));
+                throw InputError(key(name), render(v), "unknown key (allowed here: " + list + ")");
             }
         }
     }
@@ -135,15 +139,40 @@ void apply_override(toml::table& root, const std::string& item) {
             child = t->get(part);
         }
         if (!child->is_table())
-            throw InputError(fmt::format("--set {}: {} is not a table", item, path.substr(0, dot)));
+            throw InputError(path, value, fmt::format("{} is not a table", path.substr(0, dot)));
         t = child->as_table();
         start = dot + 1;
     }
 }
 
+/// A number that must be finite and > 0.
 void require_positive(const std::string& key, double v, const char* unit) {
     if (!(v > 0.0 && std::isfinite(v)))
-        throw InputError(fmt::format("{} = {}: must be > 0 [{}]", key, v, unit));
+        throw InputError(key, number_text(v), fmt::format("must be finite and > 0 [{}]", unit));
+}
+
+/// The state CSV at path, read once while any configuration holds it: the points of a
+/// sweep share one copy (keyed by path, dimension, size and modification time, so an
+/// edited file is read again).
+std::shared_ptr<const StateFile> shared_state_file(const std::string& path, int dim) {
+    namespace fs = std::filesystem;
+    static std::mutex mutex;
+    static std::map<std::string, std::weak_ptr<const StateFile>> cache;
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    const auto mtime = ec ? fs::file_time_type{} : fs::last_write_time(path, ec);
+    const std::string key =
+        fmt::format("{}\n{}\n{}\n{}", path, dim, ec ? 0 : size, mtime.time_since_epoch().count());
+    if (!ec) {
+        const std::lock_guard lock(mutex);
+        if (auto hit = cache[key].lock()) return hit;
+    }
+    auto file = std::make_shared<const StateFile>(read_state_csv(path, dim, "particles.initial"));
+    if (!ec) {
+        const std::lock_guard lock(mutex);
+        cache[key] = file;
+    }
+    return file;
 }
 
 } // namespace
@@ -163,13 +192,19 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
     RunConfig c;
     Scenario& s = c.scenario;
     Reader top(&root, "");
-    c.engine = top.choice<EngineKind>("engine", EngineKind::md,
-                                      {{"md", EngineKind::md}, {"ed", EngineKind::ed}});
+    c.engine = top.choice<EngineKind>(
+        "engine", EngineKind::md,
+        {{"md", EngineKind::md}, {"ed", EngineKind::ed}, {"lammps", EngineKind::lammps}});
     if (auto seed = top.integer("seed")) {
-        if (*seed < 0) throw InputError(fmt::format("seed = {}: must be >= 0", *seed));
+        if (*seed < 0) throw InputError("seed", number_text(*seed), "must be >= 0");
         s.seed = static_cast<std::uint64_t>(*seed);
     }
-    s.dim = static_cast<int>(top.count("dimension", 2, 1));
+    if (auto dim = top.integer("dimension")) {
+        // Range first: the value is stored as an int.
+        if (*dim < 1 || *dim > 3)
+            throw InputError("dimension", number_text(*dim), "must be 1, 2 or 3");
+        s.dim = static_cast<int>(*dim);
+    }
 
     // [particles]
     {
@@ -189,9 +224,8 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
             if (fp.is_relative()) fp = std::filesystem::path(base_dir) / fp;
             p.initial_file = fp.lexically_normal().string();
         } else
-            throw InputError(fmt::format("particles.initial = \"{}\": must be \"lattice\", "
-                                         "\"random\" or the path of a .csv file",
-                                         init));
+            throw InputError("particles.initial", "\"" + init + "\"",
+                             "must be \"lattice\", \"random\" or the path of a .csv file");
         p.initial_velocity = r.choice<InitialVelocity>(
             "initial_velocity", InitialVelocity::zero,
             {{"zero", InitialVelocity::zero}, {"random", InitialVelocity::random}});
@@ -206,7 +240,17 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         r.finish({"count", "diameter", "polydispersity", "density", "initial", "initial_velocity",
                   "initial_speed", "random_height_factor", "stacking", "inertia_factor"});
         if (p.initial != InitialPlacement::file && !r.has("count"))
-            throw InputError("particles.count: required (number of beads N)");
+            throw InputError::missing("particles.count", "required (number of beads N)");
+        if (p.initial == InitialPlacement::file) {
+            // N comes from the file; a count, if given, must agree with it.
+            c.initial_file = shared_state_file(p.initial_file, s.dim);
+            if (r.has("count") && p.count != c.initial_file->beads)
+                throw InputError("particles.count", number_text(p.count),
+                                 fmt::format("the file particles.initial = \"{}\" holds {} beads "
+                                             "(leave count out with a CSV file)",
+                                             init, c.initial_file->beads));
+            p.count = c.initial_file->beads;
+        }
     }
     // [box] (none in 1D: the column stands on the plate)
     if (s.dim == 1) {
@@ -225,7 +269,7 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         if (b.cylinder()) {
             for (const char* k : {"width", "depth"})
                 if (r.has(k))
-                    throw InputError(r.key(k), fmt::format("{}", r.number(k, 0.0)),
+                    throw InputError(r.key(k), number_text(r.number(k, 0.0)),
                                      "not allowed with shape = \"cylinder\" (radius replaces "
                                      "width and depth)");
             if (r.has("sides"))
@@ -238,7 +282,7 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
             b.radius = r.number("radius", 0.0);
         } else {
             if (r.has("radius"))
-                throw InputError("box.radius", fmt::format("{}", r.number("radius", 0.0)),
+                throw InputError("box.radius", number_text(r.number("radius", 0.0)),
                                  d3 ? "only with shape = \"cylinder\""
                                     : "not allowed in 2D (a cylinder needs dimension = 3)");
             if (!r.has("width"))
@@ -247,10 +291,10 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
             if (r.has("depth")) {
                 const double depth = r.number("depth", 0.0);
                 if (!d3)
-                    throw InputError("box.depth", fmt::format("{}", depth),
+                    throw InputError("box.depth", number_text(depth),
                                      "not allowed in 2D (depth needs dimension = 3)");
                 if (!(depth > 0.0 && std::isfinite(depth)))
-                    throw InputError("box.depth", fmt::format("{}", depth), "must be > 0 [m]");
+                    throw InputError("box.depth", number_text(depth), "must be > 0 [m]");
                 b.depth = depth;
             } else if (d3) {
                 b.depth = b.width; // square floor
@@ -266,6 +310,10 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                                       {{"open", TopBoundary::open},
                                        {"wall", TopBoundary::wall},
                                        {"periodic", TopBoundary::periodic}});
+        if (r.has("height") && b.open_top())
+            throw InputError("box.height", number_text(r.number("height", 0.0)),
+                             "not allowed with an open top (top = \"open\"); give top = \"wall\" "
+                             "for a lid");
         b.height = r.number("height", 0.0);
         if (d3)
             r.finish({"shape", "width", "depth", "radius", "sides", "bottom", "top", "height"});
@@ -287,33 +335,75 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         r.finish({"amplitude", "frequency", "acceleration"});
         const int given = (A ? 1 : 0) + (f ? 1 : 0) + (alpha ? 1 : 0);
         if (given == 3)
-            throw InputError(fmt::format("drive.acceleration = {}: give any two of amplitude, "
-                                         "frequency and acceleration, not all three",
-                                         *alpha));
-        if (A && *A < 0.0) throw InputError(fmt::format("drive.amplitude = {}: must be >= 0 [m]", *A));
-        if (f && !(*f > 0.0)) throw InputError(fmt::format("drive.frequency = {}: must be > 0 [1/s]", *f));
-        if (alpha && *alpha < 0.0)
-            throw InputError(fmt::format("drive.acceleration = {}: must be >= 0 (alpha = A0 omega^2/g)", *alpha));
+            throw InputError(
+                "drive.acceleration", number_text(*alpha),
+                "give any two of amplitude, frequency and acceleration, not all three");
+        if (A && !(*A >= 0.0 && std::isfinite(*A)))
+            throw InputError("drive.amplitude", number_text(*A), "must be finite and >= 0 [m]");
+        if (f && !(*f > 0.0 && std::isfinite(*f)))
+            throw InputError("drive.frequency", number_text(*f), "must be finite and > 0 [1/s]");
+        if (alpha && !(*alpha >= 0.0 && std::isfinite(*alpha)))
+            throw InputError("drive.acceleration", number_text(*alpha),
+                             "must be finite and >= 0 (alpha = A0 omega^2/g)");
         if (given == 1 && !(A && *A == 0.0)) {
             const std::string k = A ? "amplitude" : f ? "frequency" : "acceleration";
-            throw InputError(fmt::format("drive.{}: give a second of amplitude, frequency and "
-                                         "acceleration (or amplitude = 0 for a resting plate)",
-                                         k));
+            throw InputError::missing("drive." + k,
+                                      "give a second of amplitude, frequency and "
+                                      "acceleration (or amplitude = 0 for a resting plate)");
         }
         if (alpha && !(s.gravity > 0.0))
-            throw InputError(fmt::format("drive.acceleration = {}: needs gravity.g > 0", *alpha));
+            throw InputError("drive.acceleration", number_text(*alpha), "needs gravity.g > 0");
         if (A && f) s.drive = {*A, *f};
         else if (f && alpha) {
             const double w = 2.0 * std::numbers::pi * *f;
             s.drive = {*alpha * s.gravity / (w * w), *f};
         } else if (A && alpha) {
             if (!(*A > 0.0) || !(*alpha > 0.0))
-                throw InputError(fmt::format("drive.amplitude = {}: with drive.acceleration both must "
-                                             "be > 0 to fix the frequency", *A));
+                throw InputError("drive.amplitude", number_text(*A),
+                                 "with drive.acceleration both must be > 0 to fix the frequency");
             const double w = std::sqrt(*alpha * s.gravity / *A);
             s.drive = {*A, w / (2.0 * std::numbers::pi)};
         } else if (A) {
             s.drive = {0.0, 0.0};
+        }
+        // The derived drive must be ordinary numbers: A0 and f normal and positive (or A0 = 0
+        // as given), the plate's peak speed A0 omega and acceleration A0 omega^2 finite. The
+        // error names the given key farthest from an ordinary value (A0 ~ 1 mm, f ~ 50 Hz,
+        // alpha ~ 5, g ~ 9.81 m/s^2), and the message all of them.
+        if (s.drive.frequency > 0.0) {
+            const auto& d = s.drive;
+            const bool amp_ok = std::isnormal(d.amplitude) || (A && *A == 0.0);
+            const bool ok = amp_ok && std::isnormal(d.frequency) && std::isfinite(d.max_speed()) &&
+                            std::isfinite(d.max_acceleration()) &&
+                            (d.amplitude == 0.0 || std::isnormal(d.max_acceleration()));
+            if (!ok) {
+                struct Given {
+                    const char* key;
+                    double value, typical;
+                };
+                std::vector<Given> keys;
+                if (A) keys.push_back({"drive.amplitude", *A, 1e-3});
+                if (f) keys.push_back({"drive.frequency", *f, 50.0});
+                if (alpha) keys.push_back({"drive.acceleration", *alpha, 5.0});
+                if (alpha) keys.push_back({"gravity.g", s.gravity, 9.81});
+                auto farness = [](const Given& g) {
+                    return g.value > 0.0 ? std::abs(std::log10(g.value / g.typical)) : 0.0;
+                };
+                const Given* worst = &keys.front();
+                std::string all;
+                for (const auto& g : keys) {
+                    if (farness(g) > farness(*worst)) worst = &g;
+                    all += fmt::format("{}{} = {}", all.empty() ? "" : ", ", g.key,
+                                       number_text(g.value));
+                }
+                throw InputError(worst->key, number_text(worst->value),
+                                 fmt::format("{} give A0 = {} m, f = {} 1/s, A0 omega = {} m/s, "
+                                             "A0 omega^2 = {} m/s^2: they must be finite, "
+                                             "and A0 and f normal positive numbers",
+                                             all, number_text(d.amplitude),
+                                             number_text(d.frequency), number_text(d.max_speed()),
+                                             number_text(d.max_acceleration())));
+            }
         }
     }
     // [contact]: (restitution, contact_time) or (stiffness_per_mass, damping) (Eqs. 5-9).
@@ -333,7 +423,7 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         cs.wall_poisson_ratio = r.number("wall_poisson_ratio");
         if (const auto v = r.number("reference_speed")) {
             if (cs.model != NormalLaw::hertz)
-                throw InputError("contact.reference_speed", fmt::format("{}", *v),
+                throw InputError("contact.reference_speed", number_text(*v),
                                  "only with contact.model = \"hertz\" (the linear law's contact "
                                  "time does not depend on the impact speed)");
             cs.reference_speed = *v;
@@ -348,42 +438,59 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                   "tangential_stiffness_ratio", "tangential_damping"});
         if ((k || gam) && cs.model == NormalLaw::hertz)
             throw InputError(fmt::format("contact.{}", k ? "stiffness_per_mass" : "damping"),
-                             fmt::format("{}", k ? *k : *gam),
+                             number_text(k ? *k : *gam),
                              "only with the linear law (Hertz: give contact_time or "
                              "youngs_modulus and poisson_ratio)");
-        if ((k || gam) && (eps || tc))
-            throw InputError(fmt::format(
-                "contact.{}: give either restitution and contact_time, or stiffness_per_mass "
-                "and damping, not a mix",
-                k ? "stiffness_per_mass" : "damping"));
+        if ((k || gam) && (eps || tc)) {
+            const std::string key = k ? "stiffness_per_mass" : "damping";
+            throw InputError("contact." + key, number_text(k ? *k : *gam),
+                             "give either restitution and contact_time, or stiffness_per_mass and "
+                             "damping, not a mix");
+        }
         if (k || gam) {
-            if (!k) throw InputError("contact.stiffness_per_mass: required with contact.damping (K/m_red [1/s^2])");
-            if (!gam) throw InputError("contact.damping: required with contact.stiffness_per_mass (gamma [1/s])");
-            if (!(*gam >= 0.0))
-                throw InputError(fmt::format("contact.damping = {}: must be >= 0 [1/s]", *gam));
-            if (!(*k > (*gam) * (*gam)))
-                throw InputError(fmt::format("contact.stiffness_per_mass = {}: must exceed "
-                                             "damping^2 = {} [1/s^2] (underdamped contact)",
-                                             *k, (*gam) * (*gam)));
+            if (!k)
+                throw InputError::missing("contact.stiffness_per_mass",
+                                          "required with contact.damping (K/m_red [1/s^2])");
+            if (!gam)
+                throw InputError::missing("contact.damping",
+                                          "required with contact.stiffness_per_mass (gamma [1/s])");
+            if (!(*gam >= 0.0 && std::isfinite(*gam)))
+                throw InputError("contact.damping", number_text(*gam),
+                                 "must be finite and >= 0 [1/s]");
+            if (!(*k > (*gam) * (*gam) && std::isfinite(*k)))
+                throw InputError("contact.stiffness_per_mass", number_text(*k),
+                                 fmt::format("must be finite and exceed damping^2 = {} [1/s^2] "
+                                             "(underdamped contact)",
+                                             number_text((*gam) * (*gam))));
             const auto sd = SpringDashpot::from_stiffness_per_mass(*k, *gam, 1.0);
             s.contact.restitution = sd.restitution(1.0);
             s.contact.contact_time = sd.contact_time(1.0);
+            // Eqs. 8, 9 lose every digit when gamma^2 is within rounding of K/m_red.
+            if (!(s.contact.restitution > 0.0 && s.contact.restitution <= 1.0) ||
+                !(s.contact.contact_time > 0.0 && std::isfinite(s.contact.contact_time)))
+                throw InputError("contact.stiffness_per_mass", number_text(*k),
+                                 fmt::format("with damping = {} gives restitution {} and contact "
+                                             "time {} s: outside (0, 1] and (0, inf)",
+                                             number_text(*gam), number_text(s.contact.restitution),
+                                             number_text(s.contact.contact_time)));
             c.contact_form = ContactForm::stiffness_and_damping;
             c.stiffness_per_mass = *k;
             c.damping = *gam;
         } else {
-            if (!eps) throw InputError::missing("contact.restitution", "required (epsilon, in (0, 1])");
+            if (!eps)
+                throw InputError::missing("contact.restitution", "required (epsilon, in (0, 1])");
             s.contact.restitution = *eps;
             if (tc) {
                 // 0 is "not given" (the resolved scenario of a run without one says 0).
                 if (!(*tc >= 0.0 && std::isfinite(*tc)))
-                    throw InputError("contact.contact_time", fmt::format("{}", *tc),
-                                     "must be > 0 [s] (or 0: not given)");
+                    throw InputError("contact.contact_time", number_text(*tc),
+                                     "must be finite and > 0 [s] (or 0: not given)");
                 s.contact.contact_time = *tc;
             }
         }
         if (!(s.contact.restitution > 0.0 && s.contact.restitution <= 1.0))
-            throw InputError(fmt::format("contact.restitution = {}: must be in (0, 1]", s.contact.restitution));
+            throw InputError("contact.restitution", number_text(s.contact.restitution),
+                             "must be in (0, 1]");
         // Default: 1 - eps_w = (1 - eps)/2, the relation of every ED run in the paper.
         s.contact.wall_restitution = epsw.value_or(0.5 * (1.0 + s.contact.restitution));
     }
@@ -396,10 +503,12 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                                                 {"verlet", Integrator::verlet}});
         c.md.skin = r.number("skin", 0.0);
         r.finish({"timestep", "integrator", "skin"});
-        if (!(c.md.timestep >= 0.0))
-            throw InputError(fmt::format("md.timestep = {}: must be >= 0 [s] (0 = automatic)", c.md.timestep));
-        if (!(c.md.skin >= 0.0))
-            throw InputError(fmt::format("md.skin = {}: must be >= 0 [m] (0 = automatic)", c.md.skin));
+        if (!(c.md.timestep >= 0.0 && std::isfinite(c.md.timestep)))
+            throw InputError("md.timestep", number_text(c.md.timestep),
+                             "must be finite and >= 0 [s] (0 = automatic)");
+        if (!(c.md.skin >= 0.0 && std::isfinite(c.md.skin)))
+            throw InputError("md.skin", number_text(c.md.skin),
+                             "must be finite and >= 0 [m] (0 = automatic)");
     }
     // [ed] (ranges: EdOptions::problems)
     {
@@ -426,16 +535,19 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         c.run.measure_cycles = r.count("measure_cycles", c.run.measure_cycles, 1);
         c.run.samples_per_cycle = r.count("samples_per_cycle", c.run.samples_per_cycle, 1);
         const auto cp = r.number("cycle_period");
-        r.finish({"transient_cycles", "measure_cycles", "samples_per_cycle", "cycle_period"});
+        if (r.has("threads")) c.run.threads = r.count("threads", 0, 0);
+        r.finish({"transient_cycles", "measure_cycles", "samples_per_cycle", "cycle_period",
+                  "threads"});
         if (cp) {
             if (s.drive.frequency > 0.0)
-                throw InputError(fmt::format("run.cycle_period = {}: not allowed with a drive "
-                                             "frequency (the cycle is 1/f)", *cp));
+                throw InputError("run.cycle_period", number_text(*cp),
+                                 "not allowed with a drive frequency (the cycle is 1/f)");
             require_positive("run.cycle_period", *cp, "s");
             c.run.cycle_period = *cp;
         } else if (!(s.drive.frequency > 0.0)) {
-            throw InputError("run.cycle_period: required without a drive frequency (the sampling "
-                             "cycle T [s])");
+            throw InputError::missing(
+                "run.cycle_period",
+                "required without a drive frequency (the sampling cycle T [s])");
         }
     }
     // [output]
@@ -453,8 +565,29 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         r.finish({"profile_bins", "profile_phases", "snapshot_interval", "trajectory", "timeseries",
                   "checkpoint_interval"});
     }
+    // [lammps]: how engine = "lammps" launches LAMMPS (docs/lammps.md); other engines ignore it.
+    {
+        Reader r = top.sub("lammps");
+        if (const auto ranks = r.integer("ranks")) {
+            if (*ranks < 1)
+                throw InputError("lammps.ranks", std::to_string(*ranks),
+                                 "must be an integer >= 1 (1 = serial, N = mpirun -np N)");
+            c.lammps.ranks = static_cast<std::size_t>(*ranks);
+        }
+        auto command = [&](const char* k, std::string& out) {
+            if (const auto v = r.string(k)) {
+                if (v->find_first_not_of(" \t") == std::string::npos)
+                    throw InputError(std::string("lammps.") + k, "\"" + *v + "\"",
+                                     "must name a program");
+                out = *v;
+            }
+        };
+        command("executable", c.lammps.executable);
+        command("mpirun", c.lammps.mpirun);
+        r.finish({"ranks", "executable", "mpirun"});
+    }
     top.finish({"engine", "seed", "dimension", "particles", "box", "gravity", "drive", "contact",
-                "md", "ed", "run", "output"});
+                "md", "ed", "lammps", "run", "output"});
 
     s.validate();
     for (const auto& e : c.ed.problems(s.contact, c.engine == EngineKind::ed)) throw e;
@@ -463,16 +596,17 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
     // Hertz with E and nu has a contact time of its own (at contact.reference_speed).
     const bool hertz_moduli =
         s.contact.model == NormalLaw::hertz && s.contact.youngs_modulus.has_value();
-    if (c.engine == EngineKind::md) {
+    if (soft_sphere(c.engine)) {
         if (!(tc > 0.0) && !hertz_moduli)
             throw InputError::missing("contact.contact_time",
                                       "required by the MD engine (t_c [s]; or stiffness_per_mass "
                                       "and damping; or model = \"hertz\" with youngs_modulus and "
                                       "poisson_ratio)");
         if (c.md.timestep > 0.0 && tc > 0.0 && c.md.timestep >= tc / 10.0)
-            throw InputError(fmt::format("md.timestep = {}: must be < t_c/10 = {} [s] (the paper "
-                                         "uses t_MD < t_c/40)",
-                                         c.md.timestep, tc / 10.0));
+            throw InputError("md.timestep", number_text(c.md.timestep),
+                             fmt::format("must be < t_c/10 = {} [s] (contact.contact_time = {} "
+                                         "s; the paper uses t_MD < t_c/40)",
+                                         number_text(tc / 10.0), number_text(tc)));
     } else if (c.ed.tc_model && !(tc > 0.0) && !hertz_moduli) {
         throw InputError::missing("contact.contact_time",
                                   "required by the ED TC model (ed.tc_model = true); give t_c [s] "
@@ -482,12 +616,15 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
 }
 
 RunConfig load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(fmt::format("scenario file \"{}\": cannot be read", path));
-    std::ostringstream ss;
-    ss << in.rdbuf();
+    const std::string text = read_text_file(path, "scenario file");
     const auto dir = std::filesystem::path(path).parent_path();
-    return parse_scenario(ss.str(), dir.empty() ? "." : dir.string(), overrides);
+    return parse_scenario(text, dir.empty() ? "." : dir.string(), overrides);
+}
+
+nlohmann::json input_digests(const RunConfig& c) {
+    nlohmann::json j = nlohmann::json::object();
+    if (c.initial_file) j["particles.initial"] = "fnv1a64:" + c.initial_file->digest;
+    return j;
 }
 
 nlohmann::json resolved_json(const RunConfig& c) {
@@ -515,8 +652,9 @@ nlohmann::json resolved_json(const RunConfig& c) {
     const auto& b = s.box;
     if (s.dim != 1) {
         json box = {{"bottom", b.has_plate() ? "plate" : "periodic"},
-                    {"top", b.open_top() ? "open" : b.has_lid() ? "wall" : "periodic"},
-                    {"height", b.height}};
+                    {"top", b.open_top() ? "open" : b.has_lid() ? "wall" : "periodic"}};
+        // An open top has no height (box.height is refused there); run ids add the 0 back.
+        if (!b.open_top()) box["height"] = b.height;
         if (b.cylinder()) {
             box["radius"] = b.radius;
         } else {
@@ -576,10 +714,17 @@ nlohmann::json resolved_json(const RunConfig& c) {
         j["ed"]["tangential_restitution"] = c.ed.tangential_restitution;
         j["ed"]["wall_tangential_restitution"] = c.ed.wall_tangential_restitution_value();
     }
+    // How LAMMPS is launched: only for LAMMPS runs (so the resolved scenario of the other
+    // engines is what it was), and left out of run ids (analysis/run_id.hpp).
+    if (c.engine == EngineKind::lammps)
+        j["lammps"] = {{"ranks", c.lammps.ranks},
+                       {"executable", c.lammps.executable},
+                       {"mpirun", c.lammps.mpirun}};
     j["run"] = {{"transient_cycles", c.run.transient_cycles},
                 {"measure_cycles", c.run.measure_cycles},
                 {"samples_per_cycle", c.run.samples_per_cycle}};
     if (!(s.drive.frequency > 0.0)) j["run"]["cycle_period"] = c.run.cycle_period;
+    if (c.run.threads) j["run"]["threads"] = *c.run.threads;
     j["output"] = {{"profile_bins", c.output.profile_bins},
                    {"profile_phases", c.output.profile_all_phases ? "all" : "zero"},
                    {"snapshot_interval", c.output.snapshot_interval},

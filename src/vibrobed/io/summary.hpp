@@ -17,12 +17,15 @@ namespace vibrobed {
 struct Summary {
     /// The top-level observables.
     Observables observables;
-    /// "engine": "md" or "ed".
+    /// "engine": "md", "ed" or "lammps".
     EngineKind engine = EngineKind::md;
     /// "version": the program version that produced the run.
     std::string version;
     /// "scenario": the resolved scenario (io/scenario_toml.hpp resolved_json).
     nlohmann::json scenario = nlohmann::json::object();
+    /// "inputs", only for runs that read a file besides the scenario: the digests of those
+    /// files (io/scenario_toml.hpp input_digests), part of the run's identity.
+    nlohmann::json inputs = nlohmann::json::object();
     /// "derived".
     DerivedParameters derived;
     /// "diagnostics".

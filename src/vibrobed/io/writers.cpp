@@ -3,6 +3,7 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/profile_table.hpp"
+#include "vibrobed/io/state_csv.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -67,7 +68,7 @@ void create_directories_durably(const std::string& dir) {
     }
 }
 
-void prepare_output_directory(const std::string& dir) {
+bool prepare_output_directory(const std::string& dir) {
     std::error_code ec;
     if (fs::exists(dir, ec)) {
         if (!fs::is_directory(dir, ec))
@@ -76,32 +77,38 @@ void prepare_output_directory(const std::string& dir) {
             throw InputError(fmt::format("--out {}: exists and is not empty; nothing is "
                                          "overwritten, choose a new directory",
                                          dir));
-        return;
+        return false;
     }
     try {
         create_directories_durably(dir);
     } catch (const std::runtime_error& e) {
         throw InputError(fmt::format("--out {}: cannot be created ({})", dir, e.what()));
     }
+    return true;
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
     const std::string tmp = path + ".tmp";
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) io_failure("cannot write", tmp, errno);
-    std::size_t done = 0;
-    while (done < content.size()) {
-        const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) {
-            const int err = errno;
-            ::close(fd);
-            io_failure("cannot write", tmp, err);
+    try {
+        std::size_t done = 0;
+        while (done < content.size()) {
+            const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0) {
+                const int err = errno;
+                ::close(fd);
+                io_failure("cannot write", tmp, err);
+            }
+            done += static_cast<std::size_t>(n);
         }
-        done += static_cast<std::size_t>(n);
+        if (::close(fd) != 0) io_failure("cannot close", tmp, errno);
+        commit_file(tmp, path);
+    } catch (...) {
+        ::unlink(tmp.c_str()); // never leave a partial temporary behind
+        throw;
     }
-    if (::close(fd) != 0) io_failure("cannot close", tmp, errno);
-    commit_file(tmp, path);
 }
 
 std::string comment_header(const nlohmann::json& scenario) {
@@ -127,20 +134,31 @@ std::string timeseries_csv(const Measurement& m, const nlohmann::json& scenario)
     std::string out = comment_header(scenario);
     out += "cycle,time,h_cm_phase0,h_cm_cycle_mean,kinetic_energy,potential_energy,"
            "pair_collisions,wall_collisions,plate_collisions,max_overlap\n";
-    for (const auto& r : m.cycles)
-        out += fmt::format("{},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{},{:.6g}\n", r.cycle,
+    // Unknown values (LAMMPS runs: collisions, penetration) are empty cells.
+    for (const auto& r : m.cycles) {
+        const auto& c = r.collisions;
+        out += fmt::format("{},{:.12g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{},{}\n", r.cycle,
                            r.time, r.com_height, r.cycle_mean_height, r.kinetic_energy,
-                           r.potential_energy, r.collisions.pair, r.collisions.wall,
-                           r.collisions.plate, r.max_overlap);
+                           r.potential_energy, c ? fmt::format("{}", c->pair) : "",
+                           c ? fmt::format("{}", c->wall) : "",
+                           c ? fmt::format("{}", c->plate) : "",
+                           r.max_overlap ? fmt::format("{:.6g}", *r.max_overlap) : "");
+    }
     return out;
 }
 
-std::string final_state_csv(const Snapshot<2>& s) {
-    std::string out = "x,z,vx,vz,diameter\n";
-    for (std::size_t i = 0; i < s.size(); ++i)
-        out += fmt::format("{},{},{},{},{}\n", s.position[i][0], s.position[i][1], s.velocity[i][0],
-                           s.velocity[i][1], s.diameter[i]);
-    return out;
+template <int Dim>
+std::string final_state_csv(const Snapshot<Dim>& snapshot, const nlohmann::json& scenario) {
+    const std::string header = comment_header(scenario);
+    std::vector<std::string> comments;
+    for (std::size_t b = 0, e; (e = header.find('\n', b)) != std::string::npos; b = e + 1)
+        comments.push_back(header.substr(b, e - b));
+    comments.push_back(fmt::format("# final state at t = {} s", number_text(snapshot.time)));
+    return write_state_csv(snapshot, comments);
 }
+
+template std::string final_state_csv<1>(const Snapshot<1>&, const nlohmann::json&);
+template std::string final_state_csv<2>(const Snapshot<2>&, const nlohmann::json&);
+template std::string final_state_csv<3>(const Snapshot<3>&, const nlohmann::json&);
 
 } // namespace vibrobed

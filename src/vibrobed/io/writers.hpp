@@ -4,6 +4,7 @@
 // (docs/reliability.md); every file starts with the program version, the seed and the
 // resolved scenario.
 #include "vibrobed/observe/sampler.hpp"
+#include "vibrobed/observe/snapshot.hpp"
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -11,13 +12,13 @@
 namespace vibrobed {
 
 /// Creates the output directory; throws InputError if it exists and is not empty, so
-/// nothing already written is ever overwritten.
-void prepare_output_directory(const std::string& dir);
+/// nothing already written is ever overwritten. Returns true if it created the directory.
+bool prepare_output_directory(const std::string& dir);
 
 /// Writes content to path atomically and durably: path.tmp is written and fsynced, its
 /// directory fsynced, then it is renamed to path and the directory fsynced again. After a
 /// crash at any moment path is either absent (or its previous version) or complete.
-/// Throws std::runtime_error on any I/O error.
+/// Throws std::runtime_error on any I/O error, after removing the temporary.
 void write_file_atomic(const std::string& path, const std::string& content);
 
 /// The last steps of write_file_atomic for a file written by other means (a trajectory):
@@ -40,9 +41,12 @@ std::string profile_csv(const Measurement& m, const nlohmann::json& scenario);
 /// timeseries.csv: one row per measurement cycle at phase zero.
 std::string timeseries_csv(const Measurement& m, const nlohmann::json& scenario);
 
-/// final.csv: the state at the end of a run in the state-CSV format particles.initial reads
-/// (header x,z,vx,vz,diameter; shortest round-trip numbers, so it reads back bit for bit),
-/// so that a run can start where another ended.
-std::string final_state_csv(const Snapshot<2>& s);
+/// final.csv: the state at the end of a run in the state CSV format particles.initial reads
+/// (io/state_csv.hpp; 1D, 2D or 3D, spin columns when spins are tracked; shortest
+/// round-trip numbers, so it reads back bit for bit), after the comment lines of
+/// comment_header(scenario) and "# final state at t = T s", so that a run can start where
+/// another ended.
+template <int Dim>
+std::string final_state_csv(const Snapshot<Dim>& snapshot, const nlohmann::json& scenario);
 
 } // namespace vibrobed

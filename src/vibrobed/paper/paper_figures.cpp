@@ -8,6 +8,7 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
 #include "vibrobed/io/scenario_document.hpp"
+#include "vibrobed/io/state_csv.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/paper/figure_plot.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
@@ -154,6 +155,8 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
         if (progress) progress(total - p.to_run + p.finished + p.failed, total);
     });
     result.failures = report.failures;
+    for (const auto& kind : report.failure_kinds)
+        result.unexpected_failures += kind != "simulation";
     ResultsStore store(store_path_for(o.out_dir), ResultsStore::Mode::read_only);
     std::vector<SeriesRuns> out;
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -166,17 +169,22 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
 }
 
 const Observables& obs(const RunRecord& r) { return r.summary.observables; }
+double or_nan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
 
 /// The paper's selection for fits: fluidised (alpha > 1, delta_h > 0), binary collisions
 /// (sigma > 2), and a penetration small enough for the linear model: x_max < 0.1 d0 (a
 /// fifth of the radius; the paper dropped "the values where x_max was found to be too
 /// large", i.e. comparable to the radius). And a known error (docs/sweeps.md: a run too
-/// short for block averaging is never given a made-up weight).
+/// short for block averaging is never given a made-up weight). LAMMPS runs report neither
+/// collisions nor penetrations (docs/lammps.md): for them sigma is the paper's own estimate
+/// l/(v_bar t_c) and the penetration is not checked.
 bool fit_worthy(const RunRecord& r) {
     const auto& o = obs(r);
+    const bool lammps = r.summary.engine == EngineKind::lammps;
+    const double sigma = lammps ? or_nan(o.sigma_paper_estimate) : or_nan(o.sigma);
     return o.alpha > 1.0 && o.delta_h > 0.0 && o.delta_h_error && *o.delta_h_error > 0.0 &&
            (r.summary.engine == EngineKind::ed ||
-            (o.sigma && *o.sigma > 2.0 && o.max_overlap_over_d < 0.1));
+            (sigma > 2.0 && (!o.max_overlap_over_d || *o.max_overlap_over_d < 0.1)));
 }
 
 nlohmann::json fit_json(const PowerLawFit& f) {
@@ -627,7 +635,7 @@ PaperResult fig1(const PaperOptions& o, const std::function<void(std::size_t, st
                                                alpha, final_csv.string()));
             continue;
         }
-        Panel p{alpha, read_initial_csv(final_csv.string(), Scenario{}), &r};
+        Panel p{alpha, state_of<2>(read_state_csv(final_csv.string(), 2, "final.csv")), &r};
         for (std::size_t i = 0; i < p.state.size(); ++i)
             top = std::max(top, p.state.position[i].z() + 0.5 * p.state.diameter[i]);
         panels.push_back(std::move(p));
@@ -725,9 +733,8 @@ PaperResult run_paper_figure(const std::string& figure, const PaperOptions& o,
                              R"(($\alpha$ = 10))", o,
                              progress);
     else
-        throw InputError(fmt::format("paper figure \"{}\": must be one of fig1, fig2, fig3, fig4, "
-                                     "fig5",
-                                     figure));
+        throw InputError(
+            fmt::format("paper {}: must be one of fig1, fig2, fig3, fig4, fig5", figure));
     res.results["figure"] = figure;
     res.results["quick"] = o.quick;
     res.results["failures"] = res.failures;

@@ -10,6 +10,8 @@
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/observe/snapshot.hpp"
 #include "vibrobed/runner/checkpoint.hpp"
+#include "vibrobed/runner/preflight.hpp"
+#include "vibrobed/scenario/initial_state.hpp"
 
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -26,8 +28,10 @@ struct RunCallbacks {
     /// Fraction of the run done, after every cycle. May throw (e.g. Cancelled) to stop the
     /// run; the exception propagates out of run_scenario.
     std::function<void(double)> progress;
-    /// Phase-zero frames (2D), every output.snapshot_interval measurement cycles.
-    std::function<void(const Snapshot<2>&, std::size_t cycle)> frame;
+    /// Phase-zero frames, every output.snapshot_interval measurement cycles, in the
+    /// scenario's dimension (std::visit the variant, or std::get<Snapshot<D>> when D is
+    /// known).
+    std::function<void(const AnySnapshot&, std::size_t cycle)> frame;
     /// Checked between samples (and by the engines inside their loops): once requested,
     /// the run stops with Cancelled. Not owned; may be null.
     const CancelToken* cancel = nullptr;
@@ -41,9 +45,6 @@ struct RunCallbacks {
     /// checkpoint is written), before Cancelled propagates.
     std::function<void(const RunResult&)> interrupted;
 };
-
-/// A snapshot of any dimension (the runner dispatches on Scenario::dim once).
-using AnySnapshot = std::variant<Snapshot<1>, Snapshot<2>, Snapshot<3>>;
 
 struct RunResult {
     Measurement measurement;
@@ -67,20 +68,24 @@ struct RunResult {
     bool complete = true;
 };
 
-/// Everything that can fail before a run starts (validation, building the initial state:
-/// beads that do not fit, unreadable CSV). Throws InputError.
-void preflight(const RunConfig& config);
-
 /// The measurement protocol of a configuration: period, cycles, samples per cycle, profile
 /// bins and range (what run_scenario hands to sample()).
 SamplingPlan sampling_plan(const RunConfig& config);
 
 /// The MD options run_scenario uses: md.timestep resolved (t_c/50 when 0, reduced to a
-/// divisor of the sample interval; md_resolve_timestep).
+/// divisor of the sample interval; md_resolve_timestep) and the threads from run.threads
+/// (every core when not given).
 MdOptions resolved_md_options(const RunConfig& config);
 
 /// Derived parameters of a configuration, without running (vibrobed check).
 DerivedParameters derived_parameters(const RunConfig& config);
+
+/// The observables of summary.json (docs/FORMATS.md) from a measurement of `beads` beads
+/// and the engine's counters: h_cm with errors, Delta h, n_b, h_cm0, X, sigma, energies.
+/// run_scenario uses it, and so does the LAMMPS import (lammps/lammps_import.hpp), so that
+/// both derive every observable in the same way.
+Observables observables_of(const RunConfig& config, const Measurement& measurement,
+                           const EngineStats& stats, std::size_t beads);
 
 /// The summary of a finished run (summary.json, docs/FORMATS.md).
 Summary make_summary(const RunConfig& config, const RunResult& result);
@@ -88,8 +93,16 @@ Summary make_summary(const RunConfig& config, const RunResult& result);
 /// summary.json's object: summary_to_json(make_summary(config, result)).
 nlohmann::json summary_json(const RunConfig& config, const RunResult& result);
 
-/// Runs one simulation. Throws InputError for configurations the engine cannot run,
-/// SimulationError for a physics breakdown and Cancelled when callbacks.cancel is set.
+/// The initial state a run of this configuration starts from, in D = scenario.dim
+/// dimensions (runner/preflight.hpp's initial_state: the state CSV or the packing with the
+/// engine's options). For code that builds an engine itself (the Python binding) and must
+/// start where run_scenario does.
+template <int D> ParticleState<D> run_initial_state(const RunConfig& config);
+
+/// Runs one simulation. Throws InputError for configurations the engine cannot run (it
+/// checks the scenario, the engine's parameters and the initial state as preflight does,
+/// but not the resource limits: callers check those with preflight), SimulationError for a
+/// physics breakdown and Cancelled when callbacks.cancel is set.
 RunResult run_scenario(const RunConfig& config, const RunCallbacks& callbacks = {});
 
 } // namespace vibrobed

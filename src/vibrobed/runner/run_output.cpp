@@ -1,64 +1,154 @@
 #include "vibrobed/runner/run_output.hpp"
 
+#include "vibrobed/io/output_check.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/io/trajectory_xyz.hpp"
 #include "vibrobed/io/writers.hpp"
+#include "vibrobed/runner/preflight.hpp"
 
+#include <cstdlib>
 #include <filesystem>
+#include <fmt/format.h>
 #include <memory>
+#include <optional>
+#include <stdexcept>
+#include <utility>
+#include <variant>
+#include <vector>
 
 namespace vibrobed {
 
+namespace {
+
+namespace fs = std::filesystem;
+using Files = std::vector<std::pair<std::string, std::string>>;
+
+/// A fresh directory for results that could not be written where asked: $TMPDIR, /tmp or
+/// the working directory. Empty if none can be made.
+std::string rescue_directory() {
+    std::vector<std::string> bases;
+    if (const char* t = std::getenv("TMPDIR"); t && *t) bases.emplace_back(t);
+    bases.emplace_back("/tmp");
+    bases.emplace_back(".");
+    for (const auto& b : bases) {
+        std::string templ = (fs::path(b) / "vibrobed-results-XXXXXX").string();
+        if (::mkdtemp(templ.data())) return templ;
+    }
+    return {};
+}
+
+/// Writes the files into dir (each atomically, in order: summary.json last). Returns the
+/// first error ("" on success).
+std::string write_outputs(const std::string& dir, const Files& files) {
+    try {
+        for (const auto& [name, content] : files)
+            write_file_atomic((fs::path(dir) / name).string(), content);
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return {};
+}
+
+} // namespace
+
 RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
-                             const RunCallbacks& callbacks) {
-    namespace fs = std::filesystem;
+                             const RunCallbacks& callbacks, RunOutput* where) {
     // A resumed run continues in its own directory; a new one needs a new or empty one.
-    if (!callbacks.resume) prepare_output_directory(out_dir);
+    const bool resuming = callbacks.resume != nullptr;
+    const bool created = resuming ? false : prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
     const fs::path dir(out_dir);
-    std::unique_ptr<TrajectoryWriter<2>> trajectory;
-    if (c.output.snapshot_interval > 0) {
-        const std::size_t earlier =
-            callbacks.resume
-                ? callbacks.resume->header["progress"].value("trajectory_frames", std::size_t{0})
-                : 0;
-        // A resumed run continues the frames written up to its checkpoint (resume_config
-        // admits only xyz then).
-        if (earlier > 0)
-            trajectory = std::make_unique<XyzWriter<2>>(
-                (dir / trajectory_file_name("xyz")).string(), trajectory_info(c), earlier);
-        else
-            trajectory = make_trajectory_writer<2>(c.output.trajectory, out_dir, trajectory_info(c));
+    std::optional<AnyTrajectoryWriter> trajectory;
+    RunResult r;
+    try {
+        check_output_directory(out_dir, estimate_resources(c, false).output_bytes);
+        // A writer of the run's dimension (io/trajectory.hpp), fed with the runner's frames.
+        if (c.output.snapshot_interval > 0) {
+            const std::size_t earlier =
+                resuming ? callbacks.resume->header["progress"].value("trajectory_frames",
+                                                                      std::size_t{0})
+                         : 0;
+            // A resumed run continues the frames written up to its checkpoint (resume_config
+            // admits only xyz then).
+            if (earlier > 0) trajectory.emplace(out_dir, trajectory_info(c), earlier);
+            else trajectory.emplace(c.output.trajectory, out_dir, trajectory_info(c));
+        }
+        RunCallbacks cb = callbacks;
+        cb.frame = [&](const AnySnapshot& s, std::size_t cycle) {
+            if (trajectory) trajectory->write(s, cycle);
+            if (callbacks.frame) callbacks.frame(s, cycle);
+        };
+        if (cb.checkpoint.path.empty()) {
+            cb.checkpoint.path = (dir / "checkpoint").string();
+            cb.checkpoint.interval_cycles = c.output.checkpoint_interval;
+        }
+        cb.interrupted = [&](const RunResult& partial) {
+            // What was measured so far; summary.json keeps its meaning (a complete run).
+            write_file_atomic((dir / "summary.partial.json").string(),
+                              partial_summary_json(c, partial).dump(2) + "\n");
+            if (callbacks.interrupted) callbacks.interrupted(partial);
+        };
+        r = run_scenario(c, cb);
+    } catch (const Cancelled&) {
+        // Stopped on request: the checkpoint, summary.partial.json and the trajectory's
+        // temporary (the frames so far, which a resume continues) stay.
+        throw;
+    } catch (...) {
+        // Nothing of a failed new run is left behind: the directory was empty (or new)
+        // before the run, so whatever is in it now (a trajectory's temporaries, a
+        // checkpoint) is the run's. A failed resume leaves the directory as it was, with
+        // the checkpoints it wrote.
+        trajectory.reset();
+        if (!resuming) {
+            std::error_code ec;
+            for (const auto& e : fs::directory_iterator(out_dir, ec)) fs::remove_all(e.path(), ec);
+            if (created) fs::remove(out_dir, ec);
+        }
+        throw;
     }
-    RunCallbacks cb = callbacks;
-    cb.frame = [&](const Snapshot<2>& s, std::size_t cycle) {
-        if (trajectory) trajectory->write(s, cycle);
-        if (callbacks.frame) callbacks.frame(s, cycle);
-    };
-    if (cb.checkpoint.path.empty()) {
-        cb.checkpoint.path = (dir / "checkpoint").string();
-        cb.checkpoint.interval_cycles = c.output.checkpoint_interval;
-    }
-    cb.interrupted = [&](const RunResult& partial) {
-        // What was measured so far; summary.json keeps its meaning (a complete run).
-        write_file_atomic((dir / "summary.partial.json").string(),
-                          partial_summary_json(c, partial).dump(2) + "\n");
-        if (callbacks.interrupted) callbacks.interrupted(partial);
-    };
-    RunResult r = run_scenario(c, cb);
-    write_file_atomic((dir / "profile.csv").string(), profile_csv(r.measurement, scenario_json));
+
+    // Every result is in memory until it is written; if out_dir fails, somewhere else.
+    Files files;
+    files.emplace_back("profile.csv", profile_csv(r.measurement, scenario_json));
     if (c.output.timeseries)
-        write_file_atomic((dir / "timeseries.csv").string(),
-                          timeseries_csv(r.measurement, scenario_json));
-    if (const auto* final2 = std::get_if<Snapshot<2>>(&r.final_state))
-        write_file_atomic((dir / "final.csv").string(), final_state_csv(*final2));
-    if (trajectory) trajectory->commit();
+        files.emplace_back("timeseries.csv", timeseries_csv(r.measurement, scenario_json));
+    files.emplace_back("final.csv",
+                       std::visit([&](const auto& s) { return final_state_csv(s, scenario_json); },
+                                  r.final_state));
     // Last: a directory with summary.json is complete.
-    write_file_atomic((dir / "summary.json").string(), summary_json(c, r).dump(2) + "\n");
-    // A partial summary of an earlier interruption is superseded.
-    std::error_code ec;
-    if (fs::remove(dir / "summary.partial.json", ec)) sync_path(out_dir);
+    files.emplace_back("summary.json", summary_json(c, r).dump(2) + "\n");
+
+    RunOutput out;
+    out.dir = out_dir;
+    out.summary_json = files.back().second;
+    if (trajectory) try {
+            trajectory->commit();
+        } catch (const std::exception& e) {
+            out.error = e.what();
+            out.trajectory_lost = true;
+        }
+    if (out.error.empty()) out.error = write_outputs(out_dir, files);
+    if (!out.error.empty()) {
+        const std::string rescue = rescue_directory();
+        const std::string again =
+            rescue.empty() ? "no directory could be made" : write_outputs(rescue, files);
+        out.dir = again.empty() ? rescue : std::string();
+        if (!where)
+            throw std::runtime_error(
+                again.empty()
+                    ? fmt::format("{}; the results were written to {} instead{}", out.error,
+                                  rescue, out.trajectory_lost ? " (the trajectory is lost)" : "")
+                    : fmt::format("{}, and elsewhere too ({}); the results are lost", out.error,
+                                  again));
+        if (!again.empty()) out.error += fmt::format(", and elsewhere too ({})", again);
+    }
+    if (out.error.empty()) {
+        // A partial summary of an earlier interruption is superseded.
+        std::error_code ec;
+        if (fs::remove(dir / "summary.partial.json", ec)) sync_path(out_dir);
+    }
+    if (where) *where = std::move(out);
     return r;
 }
 

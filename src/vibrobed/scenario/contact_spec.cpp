@@ -8,7 +8,7 @@ namespace vibrobed {
 std::vector<InputError> contact_problems(const ContactSpec& c) {
     std::vector<InputError> out;
     auto bad = [&](const char* key, double v, std::string rule) {
-        out.emplace_back(std::string("contact.") + key, fmt::format("{}", v), std::move(rule));
+        out.emplace_back(std::string("contact.") + key, number_text(v), std::move(rule));
     };
     if (!(c.restitution > 0.0 && c.restitution <= 1.0))
         bad("restitution", c.restitution, "must be in (0, 1]");

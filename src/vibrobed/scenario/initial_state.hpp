@@ -29,17 +29,21 @@ template <int Dim> struct ParticleState {
     }
 };
 
-/// Builds the initial state: diameters from RngStream::diameters, positions from the
-/// placement recipe (lattice: the close packing resting on the plate, random: random
-/// sequential addition; scenario/packing.hpp describes both in 1D, 2D and 3D; file: CSV),
-/// velocities zero or Gaussian with the given RMS speed and zero mean. `options` are the
-/// engine's packing options (the ED lattice's play). Throws InputError when the beads do not
-/// fit.
+/// Builds the initial state of a packing: diameters from RngStream::diameters, positions
+/// from the placement recipe (lattice: the close packing resting on the plate, random: random
+/// sequential addition; scenario/packing.hpp describes both in 1D, 2D and 3D), velocities
+/// zero or Gaussian with the given RMS speed and zero mean. A state CSV
+/// (InitialPlacement::file) is read by io/state_csv.hpp instead (std::invalid_argument
+/// here). `options` are the engine's packing options (the ED lattice's play). Throws
+/// InputError when the beads do not fit.
 template <int Dim>
 ParticleState<Dim> build_initial_state(const Scenario& scenario,
                                        const PackingOptions& options = {});
 
-/// Reads a CSV of x,z,vx,vz,diameter rows (2D; a header line is allowed).
-ParticleState<2> read_initial_csv(const std::string& path, const Scenario& scenario);
+/// Completes a state with positions, velocities and diameters (a packing, or a state CSV):
+/// masses from the density, and with initial_velocity = "random" Gaussian velocities that
+/// replace the given ones (with "zero", a packing's velocities are zero and a file's are
+/// kept).
+template <int Dim> void complete_initial_state(const Scenario& scenario, ParticleState<Dim>& state);
 
 } // namespace vibrobed
