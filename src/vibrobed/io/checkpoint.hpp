@@ -36,7 +36,10 @@
 namespace vibrobed {
 
 /// Version of the checkpoint layout and of the states' field lists.
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+/// 2: MdState's beads in cell order (order) and its neighbour list in compressed rows with
+/// periodic images (pair_start, pair_partner, pair_image); optional per-cycle collisions and
+/// overlaps.
+inline constexpr std::uint32_t checkpoint_format_version = 2;
 
 namespace checkpoint {
 
