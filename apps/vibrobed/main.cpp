@@ -237,11 +237,12 @@ int cmd_run(const CommonArgs& a, std::string out_dir, bool quiet) {
 
 /// `vibrobed resume DIR`: the checkpoint is read and checked, and the configuration it
 /// gives checked as a run's is (preflight), before anything in DIR changes.
-int cmd_resume(const std::string& dir, const std::vector<std::string>& sets, bool allow_other,
-               bool force, bool quiet) {
+int cmd_resume(const std::string& dir, std::vector<std::string> sets, bool allow_other,
+               std::optional<std::int64_t> threads, bool force, bool quiet) {
     const std::string path = (fs::path(dir) / "checkpoint").string();
     const CheckpointFile f = read_checkpoint_file(path);
     const auto differences = check_checkpoint_machine(f, path, allow_other);
+    if (threads) sets.push_back(fmt::format("run.threads={}", *threads));
     const RunConfig c = resume_config(f, sets, path);
     preflight(c, default_limits(force));
     for (const auto& d : differences)
@@ -378,12 +379,17 @@ int main(int argc, char** argv) {
     std::string resume_dir;
     std::vector<std::string> resume_sets;
     bool resume_other = false, resume_quiet = false, resume_force = false;
+    std::optional<std::int64_t> resume_threads;
     auto* resume = app.add_subcommand(
         "resume", "continue a stopped run (or extend a finished one) from DIR/checkpoint, bit "
                   "for bit");
     resume->add_option("dir", resume_dir, "the run's output directory")->required();
     resume->add_option("--set", resume_sets,
-                       "change run.measure_cycles (to extend the run) or an output.* key");
+                       "change run.measure_cycles (to extend the run), run.threads or an "
+                       "output.* key");
+    resume->add_option("--threads", resume_threads,
+                       "threads of the resumed run (run.threads; 0 = every core); results do "
+                       "not depend on it");
     resume->add_flag("--force", resume_force,
                      "resume although the estimated memory or work exceeds its limit "
                      "(docs/reliability.md)");
@@ -459,7 +465,8 @@ int main(int argc, char** argv) {
     try {
         if (*run) return cmd_run(run_args, out_dir, quiet);
         if (*resume)
-            return cmd_resume(resume_dir, resume_sets, resume_other, resume_force, resume_quiet);
+            return cmd_resume(resume_dir, resume_sets, resume_other, resume_threads,
+                              resume_force, resume_quiet);
         if (*check) return cmd_check(check_args, json);
         if (*paper) return cmd_paper(paper_figure, paper_options, paper_quiet);
         if (*study) return cmd_study(study_name, study_options, study_quiet);

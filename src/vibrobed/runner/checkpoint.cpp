@@ -24,7 +24,10 @@ std::pair<std::string, std::string> split_override(const std::string& o) {
 
 /// The resolved scenario without the keys a resume may change.
 nlohmann::json fixed_part(nlohmann::json j) {
-    if (j.contains("run") && j["run"].is_object()) j["run"].erase("measure_cycles");
+    if (j.contains("run") && j["run"].is_object()) {
+        j["run"].erase("measure_cycles");
+        j["run"].erase("threads");
+    }
     j.erase("output");
     return j;
 }
@@ -61,7 +64,7 @@ nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st,
 }
 
 bool resume_may_change(const std::string& key) {
-    return key == "run.measure_cycles" || key.rfind("output.", 0) == 0;
+    return key == "run.measure_cycles" || key == "run.threads" || key.rfind("output.", 0) == 0;
 }
 
 RunConfig resume_config(const CheckpointFile& f, const std::vector<std::string>& overrides,
@@ -74,8 +77,8 @@ RunConfig resume_config(const CheckpointFile& f, const std::vector<std::string>&
         const auto [key, value] = split_override(o);
         if (!resume_may_change(key))
             throw InputError(key, value,
-                             "a resumed run keeps its scenario; only run.measure_cycles and "
-                             "output.* may change");
+                             "a resumed run keeps its scenario; only run.measure_cycles, "
+                             "run.threads and output.* may change");
         if (measuring && (key == "output.profile_bins" || key == "output.profile_phases"))
             throw InputError(key, value,
                              "the measurement has begun with the checkpoint's profile; it cannot "

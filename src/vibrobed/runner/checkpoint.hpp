@@ -73,8 +73,9 @@ RunPayload<Dim, State> decode_run_payload(const std::string& payload, const std:
 nlohmann::json run_checkpoint_header(const RunConfig& config, const SamplerState& sampler,
                                      double time);
 
-/// Keys a resume may change: run.measure_cycles and output.* (output.profile_bins and
-/// output.profile_phases only before the measurement has begun).
+/// Keys a resume may change: run.measure_cycles, run.threads (MD results do not depend on
+/// it) and output.* (output.profile_bins and output.profile_phases only before the
+/// measurement has begun).
 [[nodiscard]] bool resume_may_change(const std::string& key);
 
 /// The configuration to resume a checkpoint with: its resolved scenario with the overrides
