@@ -13,11 +13,17 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <sstream>
+#include <string_view>
+#include <type_traits>
 #include <unistd.h>
+#include <utility>
+#include <variant>
+#include <vector>
 
 using namespace vibrobed;
 namespace fs = std::filesystem;
@@ -66,6 +72,23 @@ std::string final_csv(const RunResult& r) {
         r.final_state);
 }
 
+/// MD runs of the identity tests reorder the beads into cell order at every second
+/// neighbour-list build and split them among threads although the bed is small (the
+/// defaults do both only from 4096 beads), so that a stop falls after reorders and rebuilds.
+void reorder_often(RunConfig& c, std::size_t threads) {
+    c.md.reorder_interval = 2;
+    c.md.reorder_min_beads = 0;
+    c.md.min_beads_per_thread = 4;
+    c.run.threads = threads;
+}
+
+/// True unless order is a permutation other than the identity.
+bool identity_order(const std::vector<std::uint32_t>& order) {
+    for (std::size_t k = 0; k < order.size(); ++k)
+        if (order[k] != k) return false;
+    return true;
+}
+
 class Checkpoint : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -80,8 +103,10 @@ class Checkpoint : public ::testing::Test {
     std::string path() const { return (dir_ / "checkpoint").string(); }
 
     /// Runs c, stopping it (Cancelled, as a signal does) after `stop_after` progress calls
-    /// (cycles); then resumes it from its checkpoint and returns the resumed result.
-    RunResult stop_and_resume(const RunConfig& c, std::size_t stop_after) {
+    /// (cycles); then resumes it from its checkpoint (MD: with resume_threads threads) and
+    /// returns the resumed result.
+    RunResult stop_and_resume(const RunConfig& c, std::size_t stop_after,
+                              std::size_t resume_threads = 1) {
         CancelToken token;
         std::size_t calls = 0;
         RunCallbacks cb;
@@ -100,7 +125,18 @@ class Checkpoint : public ::testing::Test {
         EXPECT_TRUE(partial_seen);
         const CheckpointFile f = read_checkpoint_file(path());
         EXPECT_TRUE(check_checkpoint_machine(f, path(), false).empty());
-        const RunConfig rc = resume_config(f, {}, path());
+        if (c.engine == EngineKind::md && c.scenario.dim == 2) {
+            // The stop falls after neighbour-list builds and reorders: the storage order and
+            // the list's rows and images come from the checkpoint.
+            const auto saved = decode_run_payload<2, MdState<2>>(f.payload, path());
+            EXPECT_GE(saved.engine.builds, 3u) << "stopped after " << stop_after << " cycles";
+            EXPECT_FALSE(identity_order(saved.engine.order)) << "stopped after " << stop_after;
+        }
+        RunConfig rc = resume_config(f, {}, path());
+        // The MD options that are no scenario keys (reorder_often) as in the stopped run;
+        // threads are not part of the run: a resume may use another count.
+        rc.md = c.md;
+        if (c.engine == EngineKind::md) rc.run.threads = resume_threads;
         RunCallbacks rcb;
         rcb.checkpoint.path = path();
         rcb.resume = &f;
@@ -112,6 +148,8 @@ class Checkpoint : public ::testing::Test {
 struct Case {
     const char* engine;
     bool friction;
+    /// MD: threads of the run (its resume uses another count).
+    std::size_t threads = 1;
 };
 
 class CheckpointIdentity : public Checkpoint, public ::testing::WithParamInterface<Case> {};
@@ -120,11 +158,12 @@ class CheckpointIdentity : public Checkpoint, public ::testing::WithParamInterfa
 // 10 measured cycles), then resumed: identical to the uninterrupted run.
 TEST_P(CheckpointIdentity, StopAndResumeIsTheUninterruptedRun) {
     const Case k = GetParam();
-    const RunConfig c = parse_scenario(bed_toml(k.engine, k.friction, 10));
+    RunConfig c = parse_scenario(bed_toml(k.engine, k.friction, 10));
+    if (c.engine == EngineKind::md) reorder_often(c, k.threads);
     const RunResult ref = run_scenario(c);
     const auto ref_json = untimed(summary_json(c, ref));
     for (const std::size_t stop : {3u, 10u}) {
-        const RunResult r = stop_and_resume(c, stop);
+        const RunResult r = stop_and_resume(c, stop, k.threads == 1 ? 2 : 1);
         EXPECT_EQ(final_csv(r), final_csv(ref)) << "stopped after " << stop << " cycles";
         EXPECT_EQ(untimed(summary_json(c, r)), ref_json) << "stopped after " << stop << " cycles";
     }
@@ -133,28 +172,87 @@ TEST_P(CheckpointIdentity, StopAndResumeIsTheUninterruptedRun) {
 // A finished run of 5 measured cycles extended to 10 is the run of 10.
 TEST_P(CheckpointIdentity, ExtendingAFinishedRunIsTheLongerRun) {
     const Case k = GetParam();
-    const RunConfig longer = parse_scenario(bed_toml(k.engine, k.friction, 10));
+    RunConfig longer = parse_scenario(bed_toml(k.engine, k.friction, 10));
+    if (longer.engine == EngineKind::md) reorder_often(longer, k.threads);
     const RunResult ref = run_scenario(longer);
-    const RunConfig shorter = parse_scenario(bed_toml(k.engine, k.friction, 5));
+    RunConfig shorter = parse_scenario(bed_toml(k.engine, k.friction, 5));
+    if (shorter.engine == EngineKind::md) reorder_often(shorter, k.threads);
     RunCallbacks cb;
     cb.checkpoint.path = path();
     (void)run_scenario(shorter, cb);
     const CheckpointFile f = read_checkpoint_file(path());
     EXPECT_TRUE(f.header["progress"]["complete"].get<bool>());
-    const RunConfig rc = resume_config(f, {"run.measure_cycles=10"}, path());
+    RunConfig rc = resume_config(f, {"run.measure_cycles=10"}, path());
+    if (rc.engine == EngineKind::md) reorder_often(rc, k.threads == 1 ? 2 : 1);
     RunCallbacks rcb;
     rcb.resume = &f;
     const RunResult r = run_scenario(rc, rcb);
     EXPECT_EQ(final_csv(r), final_csv(ref));
-    EXPECT_EQ(untimed(summary_json(rc, r)), untimed(summary_json(longer, ref)));
+    // The thread counts differ on purpose (they are not part of the run).
+    auto threadless = [](nlohmann::json j) {
+        j["scenario"]["run"].erase("threads");
+        return untimed(std::move(j));
+    };
+    EXPECT_EQ(threadless(summary_json(rc, r)), threadless(summary_json(longer, ref)));
 }
 
 INSTANTIATE_TEST_SUITE_P(Engines, CheckpointIdentity,
-                         ::testing::Values(Case{"md", false}, Case{"md", true}, Case{"ed", false},
-                                           Case{"ed", true}),
+                         ::testing::Values(Case{"md", false}, Case{"md", true},
+                                           Case{"md", false, 2}, Case{"md", true, 3},
+                                           Case{"ed", false}, Case{"ed", true}),
                          [](const auto& info) {
                              return std::string(info.param.engine) +
-                                    (info.param.friction ? "_frictional" : "_frictionless");
+                                    (info.param.friction ? "_frictional" : "_frictionless") +
+                                    (info.param.threads > 1
+                                         ? "_threads" + std::to_string(info.param.threads)
+                                         : std::string());
+                         });
+
+/// The bed of bed_toml in 1D (a column of 5 beads) or 3D (24 beads on a 4 d0 x 4 d0 floor).
+std::string bed_toml_in(int dim, const std::string& engine, std::size_t measure_cycles) {
+    std::string text = bed_toml(engine, false, measure_cycles);
+    const std::string box = "[box]\nwidth = 8e-3\n";
+    text.replace(text.find(box), box.size(),
+                 dim == 1 ? std::string() : std::string("[box]\nwidth = 4e-3\ndepth = 4e-3\n"));
+    if (dim == 1) text.replace(text.find("count = 24"), 10, "count = 5");
+    return fmt::format("dimension = {}\n", dim) + text;
+}
+
+struct DimCase {
+    const char* engine;
+    int dim;
+};
+
+class CheckpointDimensions : public Checkpoint, public ::testing::WithParamInterface<DimCase> {};
+
+// Through the runner's dimension dispatch: stopped in the warm-up and in the measurement,
+// resumed, in 1D and 3D as in 2D.
+TEST_P(CheckpointDimensions, StopAndResumeIsTheUninterruptedRun) {
+    const DimCase k = GetParam();
+    const RunConfig c = parse_scenario(bed_toml_in(k.dim, k.engine, 8));
+    ASSERT_EQ(c.scenario.dim, k.dim);
+    const RunResult ref = run_scenario(c);
+    ASSERT_TRUE(std::holds_alternative<Snapshot<1>>(ref.final_state) == (k.dim == 1));
+    const auto ref_json = untimed(summary_json(c, ref));
+    for (const std::size_t stop : {3u, 9u}) {
+        const RunResult r = stop_and_resume(c, stop);
+        EXPECT_EQ(final_csv(r), final_csv(ref)) << "stopped after " << stop << " cycles";
+        EXPECT_EQ(untimed(summary_json(c, r)), ref_json) << "stopped after " << stop << " cycles";
+    }
+    // A checkpoint is refused by a run of another dimension.
+    const CheckpointFile f = read_checkpoint_file(path());
+    RunCallbacks other;
+    other.resume = &f;
+    EXPECT_THROW((void)run_scenario(parse_scenario(bed_toml(k.engine, false, 8)), other),
+                 InputError);
+}
+
+INSTANTIATE_TEST_SUITE_P(OneAndThree, CheckpointDimensions,
+                         ::testing::Values(DimCase{"md", 1}, DimCase{"md", 3}, DimCase{"ed", 1},
+                                           DimCase{"ed", 3}),
+                         [](const auto& info) {
+                             return std::string(info.param.engine) + "_" +
+                                    std::to_string(info.param.dim) + "d";
                          });
 
 TEST_F(Checkpoint, ResumeMayChangeOnlyMeasureCyclesAndOutput) {
@@ -164,6 +262,8 @@ TEST_F(Checkpoint, ResumeMayChangeOnlyMeasureCyclesAndOutput) {
     (void)run_scenario(c, cb);
     const CheckpointFile f = read_checkpoint_file(path());
     EXPECT_NO_THROW((void)resume_config(f, {"output.snapshot_interval=2", "run.measure_cycles=8"}, path()));
+    // Threads are not part of the run either.
+    EXPECT_EQ(resume_config(f, {"run.threads=3"}, path()).run.threads, 3u);
     try {
         (void)resume_config(f, {"contact.restitution=0.5"}, path());
         FAIL() << "a physics key was accepted";
@@ -219,12 +319,21 @@ TEST_F(Checkpoint, TruncatedCorruptedOrForeignFilesAreRefused) {
 // ED events), saved, decoded into a new engine and continued: the same bits as an engine that
 // never stopped, in 1D, 2D and 3D. t1: the steps of advance_to until the stop; t2: how far
 // both go after it [s].
+//
+// md: MD options for the engines (default: EngineTraits's); resume_threads: threads of the
+// restored MD engine (0: those of md).
 template <class E>
-void engine_round_trip(const Scenario& s, double t1, double t2, double t_warm = 0.0) {
+void engine_round_trip(const Scenario& s, double t1, double t2, double t_warm = 0.0,
+                       const MdOptions* md = nullptr, std::size_t resume_threads = 0) {
     using State = std::remove_cvref_t<decltype(std::declval<const E&>().state())>;
     constexpr int D = E::dim;
     const auto init = build_initial_state<D>(s);
-    auto a = test::EngineTraits<E>::make(s, init);
+    auto make = [&] {
+        if constexpr (requires(E& e) { e.timestep(); })
+            if (md) return E(s, *md, init);
+        return test::EngineTraits<E>::make(s, init);
+    };
+    auto a = make();
     if (t_warm > 0.0) a.advance_to(t_warm);
     CancelToken token;
     token.request(10);
@@ -242,7 +351,14 @@ void engine_round_trip(const Scenario& s, double t1, double t2, double t_warm = 
     }
     ASSERT_TRUE(stopped) << "dimension " << D << ": never stopped by t = " << target << " s";
     const double end = target + t2;
-    auto ref = test::EngineTraits<E>::make(s, init);
+    if constexpr (requires { a.state().order; })
+        if (md && md->reorder_min_beads <= init.size()) {
+            // Stopped after neighbour-list builds and reorders (and, with threads, a split).
+            EXPECT_GE(a.state().builds, 2 * md->reorder_interval + 1);
+            EXPECT_FALSE(identity_order(a.state().order));
+            EXPECT_EQ(a.threads(), md->threads);
+        }
+    auto ref = make();
     if (t_warm > 0.0) ref.advance_to(t_warm);
     for (int k = 1; t_warm + k * t1 <= target; ++k) ref.advance_to(t_warm + k * t1);
     ref.advance_to(end);
@@ -259,8 +375,9 @@ void engine_round_trip(const Scenario& s, double t1, double t2, double t_warm = 
     EXPECT_EQ(w2.bytes(), bytes);
     E b = [&] {
         if constexpr (requires { a.timestep(); }) {
-            MdOptions o;
+            MdOptions o = md ? *md : MdOptions{};
             o.timestep = a.timestep();
+            if (resume_threads > 0) o.threads = resume_threads;
             return E(s, o, init, std::move(st));
         } else {
             EdOptions o;
@@ -319,6 +436,41 @@ TEST(CheckpointEngines, MdStateRoundTripsMidAdvanceIn1D2D3D) {
     engine_round_trip_gas<MdEngine<3>>(3, true, 1e-4, 0.01);
 }
 
+// Beads reordered into cell order at every second neighbour-list build, split among two
+// threads, with friction (tangential springs in the pair and wall histories), stopped after
+// several reorders and continued by one thread or three: the same bits. A field of MdState
+// left out of its visitor (the storage order, the list's rows, partners or images, a
+// history) makes this fail.
+// The beds of the run-level tests (walls, plate, gravity) in 1D, 2D and 3D.
+TEST(CheckpointEngines, MdBedsWithWallsRoundTripMidAdvanceIn1D2D3D) {
+    const Scenario s1 = parse_scenario(bed_toml_in(1, "md", 8)).scenario;
+    const Scenario s2 = parse_scenario(bed_toml("md", true, 8)).scenario;
+    const Scenario s3 = parse_scenario(bed_toml_in(3, "md", 8)).scenario;
+    engine_round_trip<MdEngine<1>>(s1, 1e-3, 0.02, 0.05);
+    engine_round_trip<MdEngine<2>>(s2, 1e-3, 0.02, 0.05);
+    engine_round_trip<MdEngine<3>>(s3, 1e-3, 0.02, 0.05);
+}
+
+TEST(CheckpointEngines, MdStateRoundTripsAfterReordersWithOtherThreadCounts) {
+    for (const int dim : {2, 3}) {
+        Scenario s = test::periodic_gas(dim, 160, dim == 2 ? 20e-3 : 8e-3, 0.95, 5e-5);
+        s.contact.friction = 0.3;
+        MdOptions o;
+        o.timestep = md_min_contact_time(s, 0.0) / 50.0;
+        o.reorder_interval = 2;
+        o.reorder_min_beads = 0;
+        o.min_beads_per_thread = 16;
+        o.threads = 2;
+        for (const std::size_t resume_threads : {std::size_t{1}, std::size_t{3}}) {
+            SCOPED_TRACE(fmt::format("dimension {}, resumed with {} threads", dim, resume_threads));
+            if (dim == 2)
+                engine_round_trip<MdEngine<2>>(s, 2e-3, 0.01, 0.01, &o, resume_threads);
+            else
+                engine_round_trip<MdEngine<3>>(s, 2e-3, 0.01, 0.01, &o, resume_threads);
+        }
+    }
+}
+
 TEST(CheckpointEngines, EdStateAndEventQueueRoundTripMidAdvanceIn1D2D3D) {
     engine_round_trip_gas<EdEngine<1>>(1, false, 0.05, 0.1);
     engine_round_trip_gas<EdEngine<2>>(2, false, 0.05, 0.1);
@@ -332,6 +484,58 @@ TEST(CheckpointEngines, EdStateAndEventQueueRoundTripMidAdvanceIn1D2D3D) {
     while (probe.events() < 40000) probe.advance_to(warm += 0.002);
     ASSERT_GT(probe.state().next_reorder, 30000u);
     engine_round_trip<EdEngine<2>>(big, 0.002, 4.0 * warm, warm); // several re-sorts after the stop
+}
+
+// Every member of a state aggregate is in its field visitor: the visitor lists as many
+// fields as the aggregate has members (counted as the most initialisers T{...} takes), so
+// a member added without a visitor entry fails here before any trajectory does.
+struct AnyMember {
+    template <class U> operator U() const; // unevaluated only
+};
+template <std::size_t> using any_member = AnyMember;
+template <class T, std::size_t... I> constexpr bool takes_initialisers(std::index_sequence<I...>) {
+    return requires { T{any_member<I>{}...}; };
+}
+template <class T, std::size_t N = 0> constexpr std::size_t member_count() {
+    static_assert(std::is_aggregate_v<T>);
+    if constexpr (N < 64 && takes_initialisers<T>(std::make_index_sequence<N + 1>{}))
+        return member_count<T, N + 1>();
+    else
+        return N;
+}
+template <class T> std::size_t visited_fields() {
+    T t{};
+    std::size_t n = 0;
+    T::fields(t, [&](std::string_view, auto&) { ++n; });
+    return n;
+}
+template <class T> void expect_every_member_visited(const char* name) {
+    EXPECT_EQ(visited_fields<T>(), member_count<T>()) << name;
+}
+
+TEST(CheckpointFields, EveryMemberOfEveryStateIsInItsVisitor) {
+    expect_every_member_visited<MdState<1>>("MdState<1>");
+    expect_every_member_visited<MdState<2>>("MdState<2>");
+    expect_every_member_visited<MdState<3>>("MdState<3>");
+    expect_every_member_visited<EdState<1>>("EdState<1>");
+    expect_every_member_visited<EdState<2>>("EdState<2>");
+    expect_every_member_visited<EdState<3>>("EdState<3>");
+    expect_every_member_visited<EdBead<2>>("EdBead<2>");
+    expect_every_member_visited<EdBead<3>>("EdBead<3>");
+    expect_every_member_visited<ed::Event>("ed::Event");
+    expect_every_member_visited<EdCounters>("EdCounters");
+    expect_every_member_visited<CollisionCounts>("CollisionCounts");
+    expect_every_member_visited<SamplerState>("SamplerState");
+    expect_every_member_visited<CycleRecord>("CycleRecord");
+    expect_every_member_visited<RotationSample>("RotationSample");
+    expect_every_member_visited<ParticleState<2>>("ParticleState<2>");
+    // The counting itself: a struct of three members, one an array, counts three.
+    struct Three {
+        int a;
+        std::array<std::vector<double>, 2> b;
+        std::vector<Vec<2>> c;
+    };
+    static_assert(member_count<Three>() == 3);
 }
 
 } // namespace
