@@ -7,6 +7,7 @@
 // overwritten.
 #include "vibrobed/io/checkpoint.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <fcntl.h>
@@ -18,6 +19,8 @@
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
+#include <utility>
+#include <vector>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -94,15 +97,23 @@ int run_cli(const std::vector<std::string>& args, const fs::path& log) {
     return wait_status(start(args, log));
 }
 
-/// Waits until path exists (the first checkpoint: the run is under way) or the process ended.
-bool wait_for(const fs::path& path, pid_t pid) {
-    for (int k = 0; k < 60000; ++k) {
-        if (fs::exists(path)) return true;
+/// Waits until the checkpoint at path has measured at least `cycles` cycles (the run is
+/// well into its measurement, with trajectory frames written) or the process ended.
+bool wait_for_measured(const fs::path& path, pid_t pid, std::size_t cycles) {
+    while (true) {
+        std::error_code ec;
+        if (fs::exists(path, ec)) {
+            try {
+                const auto p = read_checkpoint_file(path.string()).header["progress"];
+                if (p["measure_cycles_done"].get<std::size_t>() >= cycles) return true;
+            } catch (const std::exception&) {
+                // Replaced while being read: read the next one.
+            }
+        }
         int raw = 0;
         if (waitpid(pid, &raw, WNOHANG) == pid) return false;
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    return false;
 }
 
 class ResumeCli : public ::testing::Test {
@@ -125,13 +136,20 @@ class ResumeCli : public ::testing::Test {
 
     /// sig: SIGTERM (a clean stop with its own checkpoint) or SIGKILL (the run resumes from
     /// its last periodic checkpoint, the trajectory's later frames dropped).
+    ///
+    /// No timing is assumed: the run that is stopped is set to 10^5 measured cycles, which it
+    /// cannot finish before the signal it receives once a checkpoint has 6 of them; the
+    /// resume then sets run.measure_cycles to a few cycles beyond those its checkpoint has
+    /// measured, and the reference is a run of that many cycles (the measured cycles so far
+    /// do not depend on how many are planned, as extending a finished run shows).
     void stop_then_resume(const std::string& engine, int sig) {
-        const auto sc = write(engine + ".toml", bed(engine));
+        std::string text = bed(engine);
+        text.replace(text.find("measure_cycles = 40"), 19, "measure_cycles = 100000");
+        const auto sc = write(engine + ".toml", text);
         const fs::path ref = dir_ / "ref", cut = dir_ / "cut";
-        ASSERT_EQ(run_cli({"run", sc.string(), "--out", ref.string(), "--quiet"}, dir_ / "ref.log"), 0)
-            << log(dir_ / "ref.log");
         const pid_t pid = start({"run", sc.string(), "--out", cut.string(), "--quiet"}, dir_ / "cut.log");
-        ASSERT_TRUE(wait_for(cut / "checkpoint", pid)) << log(dir_ / "cut.log");
+        // Stopped in the measurement, after frames at cycles 0 and 5.
+        ASSERT_TRUE(wait_for_measured(cut / "checkpoint", pid, 6)) << log(dir_ / "cut.log");
         kill(pid, sig);
         if (sig == SIGTERM) {
             ASSERT_EQ(wait_status(pid), 128 + SIGTERM) << log(dir_ / "cut.log");
@@ -142,7 +160,14 @@ class ResumeCli : public ::testing::Test {
             (void)wait_status(pid);
         }
         EXPECT_FALSE(fs::exists(cut / "summary.json"));
-        ASSERT_EQ(run_cli({"resume", cut.string(), "--quiet"}, dir_ / "resume.log"), 0)
+        const CheckpointFile saved = read_checkpoint_file((cut / "checkpoint").string());
+        const auto done = saved.header["progress"]["measure_cycles_done"].get<std::size_t>();
+        const std::string cycles = "run.measure_cycles=" + std::to_string(done + 7);
+        ASSERT_EQ(run_cli({"run", sc.string(), "--out", ref.string(), "--set", cycles, "--quiet"},
+                          dir_ / "ref.log"),
+                  0)
+            << log(dir_ / "ref.log");
+        ASSERT_EQ(run_cli({"resume", cut.string(), "--set", cycles, "--quiet"}, dir_ / "resume.log"), 0)
             << log(dir_ / "resume.log");
         EXPECT_EQ(slurp(cut / "final.csv"), slurp(ref / "final.csv"));
         EXPECT_EQ(slurp(cut / "profile.csv"), slurp(ref / "profile.csv"));
@@ -212,10 +237,23 @@ TEST_F(ResumeCli, DamagedOrForeignCheckpointsAreRefusedAndNothingIsOverwritten) 
                       dir_ / "h5md.log"),
               2)
         << log(dir_ / "h5md.log");
-    // Only run.measure_cycles and output.* may change.
-    EXPECT_EQ(run_cli({"resume", run.string(), "--set", "contact.restitution=0.5", "--quiet"},
-                      dir_ / "physics.log"),
-              2);
+    // Bad input (a key a resume may not change, a value the scenario refuses, fewer cycles
+    // than measured): exit 2 with one line naming the key, and no file changes.
+    const auto settled = files();
+    for (const auto& [set, key] : std::vector<std::pair<std::string, std::string>>{
+             {"contact.restitution=0.5", "contact.restitution"},
+             {"output.snapshot_interval=-1", "output.snapshot_interval"},
+             {"run.measure_cycles=2", "run.measure_cycles"}}) {
+        EXPECT_EQ(run_cli({"resume", run.string(), "--allow-different-machine", "--set", set,
+                           "--quiet"},
+                          dir_ / "input.log"),
+                  2)
+            << set;
+        const std::string text = log(dir_ / "input.log");
+        EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+        EXPECT_EQ(text.rfind("error: " + key, 0), 0u) << text;
+        EXPECT_EQ(files(), settled) << set;
+    }
 }
 
 TEST_F(ResumeCli, SigtermToASweepThenRerunContinuesItsRuns) {
@@ -226,25 +264,54 @@ engines = ["md"]
 [vary]
 "drive.acceleration" = [6.0, 9.0]
 )");
-    const fs::path ref = dir_ / "ref.sweep", cut = dir_ / "cut.sweep";
+    const fs::path ref = dir_ / "ref.sweep";
     ASSERT_EQ(run_cli({"sweep", sweep.string(), "--out", ref.string(), "--jobs", "2", "--quiet"},
                       dir_ / "ref.log"),
               0)
         << log(dir_ / "ref.log");
-    const pid_t pid =
-        start({"sweep", sweep.string(), "--out", cut.string(), "--jobs", "2", "--quiet"}, dir_ / "cut.log");
-    // Wait for a checkpoint in some run directory.
-    bool seen = false;
-    for (int k = 0; k < 30000 && !seen; ++k) {
-        std::error_code ec;
-        if (fs::is_directory(cut / "runs", ec))
-            for (const auto& e : fs::directory_iterator(cut / "runs", ec))
-                if (fs::exists(e.path() / "checkpoint")) seen = true;
-        if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    // The sweep is frozen (SIGSTOP) once a run has a checkpoint, and stopped (SIGTERM, then
+    // SIGCONT) only when a run is seen in flight with more than one cycle to go, so that it
+    // must meet a cancellation check; if both runs got too far before the freeze (a loaded
+    // machine can delay this process by seconds), the attempt starts again. No timing is
+    // assumed.
+    fs::path cut;
+    bool caught = false;
+    for (int attempt = 0; attempt < 20 && !caught; ++attempt) {
+        cut = dir_ / ("cut" + std::to_string(attempt) + ".sweep");
+        const pid_t pid = start({"sweep", sweep.string(), "--out", cut.string(), "--jobs", "2", "--quiet"},
+                                dir_ / "cut.log");
+        auto in_flight = [&](bool any_checkpoint) {
+            std::error_code ec;
+            if (!fs::is_directory(cut / "runs", ec)) return false;
+            for (const auto& e : fs::directory_iterator(cut / "runs", ec)) {
+                const fs::path ck = e.path() / "checkpoint";
+                if (!fs::exists(ck) || fs::exists(e.path() / "summary.json")) continue;
+                if (any_checkpoint) return true;
+                try {
+                    const auto p = read_checkpoint_file(ck.string()).header["progress"];
+                    if (!p["measuring"].get<bool>() ||
+                        p["measure_cycles_done"].get<std::size_t>() + 2 <= 40)
+                        return true;
+                } catch (const std::exception&) {
+                }
+            }
+            return false;
+        };
+        bool ended = false;
+        while (!in_flight(true) && !ended) {
+            int raw = 0;
+            ended = waitpid(pid, &raw, WNOHANG) == pid;
+            if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        if (ended) continue; // finished unseen (this process was held up): again
+        kill(pid, SIGSTOP);
+        caught = in_flight(false);
+        kill(pid, SIGTERM);
+        kill(pid, SIGCONT);
+        const int status = wait_status(pid);
+        if (caught) ASSERT_EQ(status, 128 + SIGTERM) << log(dir_ / "cut.log");
     }
-    ASSERT_TRUE(seen) << log(dir_ / "cut.log");
-    kill(pid, SIGTERM);
-    ASSERT_EQ(wait_status(pid), 128 + SIGTERM) << log(dir_ / "cut.log");
+    ASSERT_TRUE(caught) << "no run was caught in flight in 20 attempts";
     ASSERT_EQ(run_cli({"sweep", sweep.string(), "--out", cut.string(), "--jobs", "2"}, dir_ / "rerun.log"), 0)
         << log(dir_ / "rerun.log");
     EXPECT_EQ(log(dir_ / "rerun.log").find("(0 of those"), std::string::npos)
