@@ -118,13 +118,13 @@ int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     if (shown) std::fprintf(stderr, "\n");
     if (!r.jobs_note.empty()) std::cerr << "note: " << r.jobs_note << '\n';
     std::cout << fmt::format("{} runs{}: {} already done, {} recovered from run directories, "
-                             "{} ran, {} failed ({} of those that ran resumed from checkpoints){}\n",
+                             "{} ran, {} failed{} ({} of those that ran resumed from checkpoints)\n",
                              r.planned, shard_note, r.already_done, r.recovered, r.ran, r.failed,
-                             r.resumed,
                              r.elsewhere ? fmt::format(", {} run by another process (rerun to pick "
                                                        "up any it did not finish)",
                                                        r.elsewhere)
-                                         : std::string());
+                                         : std::string(),
+                             r.resumed);
     std::cout << "results in " << o.out_dir
               << (o.use_store ? " (store " + store_path_for(o.out_dir, o.store_path) + ")" : "")
               << '\n';

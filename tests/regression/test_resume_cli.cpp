@@ -314,7 +314,10 @@ engines = ["md"]
     ASSERT_TRUE(caught) << "no run was caught in flight in 20 attempts";
     ASSERT_EQ(run_cli({"sweep", sweep.string(), "--out", cut.string(), "--jobs", "2"}, dir_ / "rerun.log"), 0)
         << log(dir_ / "rerun.log");
-    EXPECT_EQ(log(dir_ / "rerun.log").find("(0 of those"), std::string::npos)
+    EXPECT_EQ(log(dir_ / "rerun.log").find("(0 of those that ran resumed"), std::string::npos)
+        << log(dir_ / "rerun.log");
+    EXPECT_NE(log(dir_ / "rerun.log").find("of those that ran resumed from checkpoints)"),
+              std::string::npos)
         << log(dir_ / "rerun.log");
     std::size_t compared = 0;
     for (const auto& e : fs::directory_iterator(ref / "runs")) {
