@@ -243,6 +243,9 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
                     finish(true);
                     continue;
                 }
+                // What a process killed while writing this run's files left behind (a
+                // checkpoint's temporary among them; the checkpoint itself stays).
+                remove_stale_temporaries(run_directory_path(o.out_dir, p.run_id));
                 bool resumed = false;
                 RunRecord r = execute(p, o.out_dir, o.cancel, resumed);
                 write_run_directory(o.out_dir, r);
