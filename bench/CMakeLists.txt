@@ -12,3 +12,10 @@ if(TARGET vibrobed_ed)
   add_executable(bench_dim3 dim3_bench.cpp)
   target_link_libraries(bench_dim3 PRIVATE vibrobed_md vibrobed_ed benchmark::benchmark)
 endif()
+# Soak: long runs of both engines checked for hangs, overlaps and non-finite states
+# (docs/reliability.md, "Soak"); not part of the test suite.
+if(TARGET vibrobed_ed)
+  add_executable(bench_soak soak.cpp)
+  target_link_libraries(bench_soak PRIVATE vibrobed_ed vibrobed_md)
+  vibrobed_warnings(bench_soak)
+endif()

@@ -74,7 +74,7 @@ std::string default_sweep_dir(const std::string& sweep_file) {
     return fs::path(sweep_file).stem().string() + ".sweep";
 }
 
-int cmd_sweep(const SweepArgs& a) {
+int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     const SweepSpec spec = load_sweep_file(a.sweep_file);
     const ResourceLimits limits = default_limits(a.force);
     std::vector<PlannedRun> plan = plan_sweep(spec, limits);
@@ -97,6 +97,7 @@ int cmd_sweep(const SweepArgs& a) {
     o.jobs = a.jobs;
     o.use_store = !a.no_store;
     o.store_path = a.store;
+    o.cancel = cancel;
     o.limits = limits;
     const bool tty = !a.quiet && isatty(STDERR_FILENO);
     bool shown = false;
@@ -117,12 +118,13 @@ int cmd_sweep(const SweepArgs& a) {
     if (shown) std::fprintf(stderr, "\n");
     if (!r.jobs_note.empty()) std::cerr << "note: " << r.jobs_note << '\n';
     std::cout << fmt::format("{} runs{}: {} already done, {} recovered from run directories, "
-                             "{} ran, {} failed{}\n",
+                             "{} ran, {} failed{} ({} of those that ran resumed from checkpoints)\n",
                              r.planned, shard_note, r.already_done, r.recovered, r.ran, r.failed,
                              r.elsewhere ? fmt::format(", {} run by another process (rerun to pick "
                                                        "up any it did not finish)",
                                                        r.elsewhere)
-                                         : std::string());
+                                         : std::string(),
+                             r.resumed);
     std::cout << "results in " << o.out_dir
               << (o.use_store ? " (store " + store_path_for(o.out_dir, o.store_path) + ")" : "")
               << '\n';
@@ -253,7 +255,8 @@ int cmd_fit(const FitArgs& a) {
 
 } // namespace
 
-void add_analysis_commands(CLI::App& app, std::function<int()>& action) {
+void add_analysis_commands(CLI::App& app, std::function<int()>& action,
+                           const CancelToken* cancel) {
     auto sweep_args = std::make_shared<SweepArgs>();
     auto slurm_args = std::make_shared<SlurmArgs>();
     auto collect_args = std::make_shared<CollectArgs>();
@@ -320,14 +323,14 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action) {
     fit->add_flag("--collapse", fit_args->collapse, "fit y = C x^a x2^b");
     fit->add_flag("--json", fit_args->json, "print JSON");
 
-    sweep->callback([&action, sweep, slurm, collect, sweep_args, slurm_args, collect_args] {
+    sweep->callback([&action, sweep, slurm, collect, sweep_args, slurm_args, collect_args, cancel] {
         if (*slurm) action = [slurm_args] { return cmd_slurm(*slurm_args); };
         else if (*collect) action = [collect_args] { return cmd_collect(*collect_args); };
         else
-            action = [sweep_args] {
+            action = [sweep_args, cancel] {
                 if (sweep_args->sweep_file.empty())
                     throw InputError("sweep: a sweep file is required (or: sweep slurm, sweep collect)");
-                return cmd_sweep(*sweep_args);
+                return cmd_sweep(*sweep_args, cancel);
             };
         (void)sweep;
     });

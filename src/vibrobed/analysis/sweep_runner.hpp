@@ -28,8 +28,11 @@ struct SweepOptions {
     /// estimate is in its PlannedRun); force lifts it. The directory is checked for the
     /// space the runs will write (twice their output: run directories and store).
     ResourceLimits limits = default_limits();
-    /// When requested, the runs in progress stop (Cancelled) and no new run starts; runs
-    /// already committed stay. Not owned; may be null.
+    /// When requested, the runs in progress stop (Cancelled) after saving their state to
+    /// DIR/runs/<run_id>/checkpoint, and no new run starts; runs already committed stay.
+    /// The next invocation continues the interrupted runs from their checkpoints (a
+    /// checkpoint that is corrupt or from another build or CPU is ignored: that run starts
+    /// afresh). Not owned; may be null.
     const CancelToken* cancel = nullptr;
 };
 
@@ -52,6 +55,8 @@ struct SweepReport {
     /// finished them but was killed before its commit).
     std::size_t recovered = 0;
     std::size_t ran = 0;
+    /// Of the runs that ran: continued from the checkpoint of an interrupted invocation.
+    std::size_t resumed = 0;
     std::size_t failed = 0;
     /// Runs another process held a claim on (it runs them) or finished meanwhile: left to
     /// it (rerun the sweep to pick up any it did not finish).

@@ -99,6 +99,15 @@ AnyTrajectoryWriter::AnyTrajectoryWriter(const std::string& format, const std::s
           return make_trajectory_writer<decltype(d)::value>(format, dir, info);
       })) {}
 
+AnyTrajectoryWriter::AnyTrajectoryWriter(const std::string& dir, const TrajectoryInfo& info,
+                                         std::size_t keep_frames)
+    : writer_(with_dimension(info.dimension, [&](auto d) -> decltype(writer_) {
+          constexpr int D = decltype(d)::value;
+          return std::make_unique<XyzWriter<D>>(
+              (std::filesystem::path(dir) / trajectory_file_name("xyz")).string(), info,
+              keep_frames);
+      })) {}
+
 void AnyTrajectoryWriter::write(const AnySnapshot& snapshot, std::size_t cycle) {
     std::visit(
         [&](auto& w) {

@@ -84,6 +84,9 @@ class AnyTrajectoryWriter {
     /// for an unknown format or dimension.
     AnyTrajectoryWriter(const std::string& format, const std::string& dir,
                         const TrajectoryInfo& info);
+    /// Continues the xyz trajectory in dir of a resumed run (XyzWriter's keep_frames
+    /// constructor): its first keep_frames frames stay, new frames follow them.
+    AnyTrajectoryWriter(const std::string& dir, const TrajectoryInfo& info, std::size_t keep_frames);
     /// Appends a frame; throws std::invalid_argument if its dimension is not the writer's.
     void write(const AnySnapshot& snapshot, std::size_t cycle);
     void commit();

@@ -3,6 +3,7 @@
 #include "vibrobed/io/output_check.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 #include "vibrobed/io/trajectory.hpp"
+#include "vibrobed/io/trajectory_xyz.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/runner/preflight.hpp"
 
@@ -53,28 +54,57 @@ std::string write_outputs(const std::string& dir, const Files& files) {
 
 RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
                              const RunCallbacks& callbacks, RunOutput* where) {
-    const bool created = prepare_output_directory(out_dir);
+    // A resumed run continues in its own directory; a new one needs a new or empty one.
+    const bool resuming = callbacks.resume != nullptr;
+    const bool created = resuming ? false : prepare_output_directory(out_dir);
     const auto scenario_json = resolved_json(c);
+    const fs::path dir(out_dir);
     std::optional<AnyTrajectoryWriter> trajectory;
     RunResult r;
     try {
         check_output_directory(out_dir, estimate_resources(c, false).output_bytes);
         // A writer of the run's dimension (io/trajectory.hpp), fed with the runner's frames.
-        if (c.output.snapshot_interval > 0)
-            trajectory.emplace(c.output.trajectory, out_dir, trajectory_info(c));
+        if (c.output.snapshot_interval > 0) {
+            const std::size_t earlier =
+                resuming ? callbacks.resume->header["progress"].value("trajectory_frames",
+                                                                      std::size_t{0})
+                         : 0;
+            // A resumed run continues the frames written up to its checkpoint (resume_config
+            // admits only xyz then).
+            if (earlier > 0) trajectory.emplace(out_dir, trajectory_info(c), earlier);
+            else trajectory.emplace(c.output.trajectory, out_dir, trajectory_info(c));
+        }
         RunCallbacks cb = callbacks;
         cb.frame = [&](const AnySnapshot& s, std::size_t cycle) {
             if (trajectory) trajectory->write(s, cycle);
             if (callbacks.frame) callbacks.frame(s, cycle);
         };
+        if (cb.checkpoint.path.empty()) {
+            cb.checkpoint.path = (dir / "checkpoint").string();
+            cb.checkpoint.interval_cycles = c.output.checkpoint_interval;
+        }
+        cb.interrupted = [&](const RunResult& partial) {
+            // What was measured so far; summary.json keeps its meaning (a complete run).
+            write_file_atomic((dir / "summary.partial.json").string(),
+                              partial_summary_json(c, partial).dump(2) + "\n");
+            if (callbacks.interrupted) callbacks.interrupted(partial);
+        };
         r = run_scenario(c, cb);
+    } catch (const Cancelled&) {
+        // Stopped on request: the checkpoint, summary.partial.json and the trajectory's
+        // temporary (the frames so far, which a resume continues) stay.
+        throw;
     } catch (...) {
-        // Nothing of a failed run is left behind: the directory was empty (or new) before
-        // the run, so whatever is in it now (a trajectory's temporaries) is the run's.
+        // Nothing of a failed new run is left behind: the directory was empty (or new)
+        // before the run, so whatever is in it now (a trajectory's temporaries, a
+        // checkpoint) is the run's. A failed resume leaves the directory as it was, with
+        // the checkpoints it wrote.
         trajectory.reset();
-        std::error_code ec;
-        for (const auto& e : fs::directory_iterator(out_dir, ec)) fs::remove_all(e.path(), ec);
-        if (created) fs::remove(out_dir, ec);
+        if (!resuming) {
+            std::error_code ec;
+            for (const auto& e : fs::directory_iterator(out_dir, ec)) fs::remove_all(e.path(), ec);
+            if (created) fs::remove(out_dir, ec);
+        }
         throw;
     }
 
@@ -113,8 +143,23 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
                                   again));
         if (!again.empty()) out.error += fmt::format(", and elsewhere too ({})", again);
     }
+    if (out.error.empty()) {
+        // A partial summary of an earlier interruption is superseded.
+        std::error_code ec;
+        if (fs::remove(dir / "summary.partial.json", ec)) sync_path(out_dir);
+    }
     if (where) *where = std::move(out);
     return r;
+}
+
+nlohmann::json partial_summary_json(const RunConfig& c, const RunResult& r) {
+    nlohmann::json j = summary_json(c, r);
+    j["complete"] = false;
+    j["progress"] = {{"transient_cycles_done", r.transient_cycles_done},
+                     {"measure_cycles_done", r.measure_cycles_done},
+                     {"transient_cycles", c.run.transient_cycles},
+                     {"measure_cycles", c.run.measure_cycles}};
+    return j;
 }
 
 } // namespace vibrobed

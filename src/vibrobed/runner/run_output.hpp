@@ -28,11 +28,23 @@ struct RunOutput {
 /// profile.csv, timeseries.csv (output.timeseries), final.csv (io/state_csv.hpp format)
 /// and, last, summary.json, each atomically. callbacks.frame, if set, is called too.
 ///
-/// A run that throws leaves nothing behind (the directory's contents are removed, and the
-/// directory itself if it was created). Results are kept in memory until written: when
-/// writing into dir fails they go to a rescue directory and `where` says so; without
-/// `where` that is a std::runtime_error naming both.
+/// Checkpoints go to DIR/checkpoint (unless callbacks.checkpoint.path says otherwise), every
+/// output.checkpoint_interval cycles or about every 10 minutes (runner/checkpoint.hpp) and
+/// at the end. A run stopped with Cancelled leaves its checkpoint, the trajectory's
+/// temporary and DIR/summary.partial.json (partial_summary_json). With callbacks.resume the
+/// run continues from that checkpoint in its existing directory (checked for space, not for
+/// emptiness), and its files replace the earlier ones.
+///
+/// A new run that throws anything but Cancelled leaves nothing behind (the directory's
+/// contents are removed, and the directory itself if it was created); a resumed one leaves
+/// the directory as it was, with the checkpoints it wrote. Results are kept in memory until
+/// written: when writing into dir fails they go to a rescue directory and `where` says so;
+/// without `where` that is a std::runtime_error naming both.
 RunResult run_into_directory(const RunConfig& config, const std::string& dir,
                              const RunCallbacks& callbacks = {}, RunOutput* where = nullptr);
+
+/// summary.partial.json: summary.json's fields for what was measured so far, with
+/// "complete": false and "progress" (cycles done and planned).
+nlohmann::json partial_summary_json(const RunConfig& config, const RunResult& result);
 
 } // namespace vibrobed
