@@ -419,6 +419,10 @@ template <int Dim> void MdEngine<Dim>::make_partition() {
             pt.block_reach[b / md_energy_block] =
                 static_cast<std::uint32_t>(std::min(reach, pt.begin[t + 1]));
         }
+    pt.pair_row.resize(st.pair_start[n]);
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::uint32_t q = st.pair_start[i]; q < st.pair_start[i + 1]; ++q)
+            pt.pair_row[q] = static_cast<std::uint32_t>(i);
     if (ranges == 1) {
         slots_.clear();
         return;
@@ -590,6 +594,7 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
     PairResult* const slots = slots_.data();
     const std::uint32_t* const deferred = pt.deferred.data();
     const std::uint32_t* const row_slot = pt.row_slot.data();
+    const std::uint32_t* const pair_row = pt.pair_row.data();
     const ContactCoefficients pair_coefficients = p.contact.pair;
     const auto plate_bit = static_cast<std::uint8_t>(1u << (2 * (Dim - 1)));
     const auto& box = p.scenario.box;
@@ -668,15 +673,14 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
         for (const std::size_t reach = pt.block_reach[b / md_energy_block]; mark < reach; ++mark)
             start_bead(mark);
         double energy = 0.0;
-        // The block's pairs in pair order (one loop over pairs, the row found as it goes, so
-        // that an empty row costs next to nothing and every pair runs the same code).
+        // The block's pairs in pair order (one loop over pairs, each pair's row read from
+        // pair_row, so that an empty row costs nothing and every pair runs the same code
+        // without a branch on the row's end).
         // Contributions to beads that are not deferred are added as they come; a row that
         // belongs to or touches a deferred bead keeps its results in slots as well.
-        std::size_t row = b;
         const std::uint32_t qe = start[e];
         for (std::uint32_t q = start[b]; q < qe; ++q) {
-            while (start[row + 1] <= q) ++row;
-            const std::size_t i = row;
+            const std::size_t i = pair_row[q];
             ContactResult<Dim> res;
             if (!pair(i, q, res, energy)) continue;
             bool own = true;

@@ -238,6 +238,9 @@ template <int Dim> class MdEngine {
         /// Per block of md_energy_block beads: one past the last bead its rows touch (at
         /// least the block's end, at most its range's end).
         std::vector<std::uint32_t> block_reach;
+        /// Per pair of the neighbour list: its row (the bead i of pair (i, j)), so that the
+        /// sweep's pair loop reads it instead of finding the row with a data-dependent branch.
+        std::vector<std::uint32_t> pair_row;
     };
     /// What one range's sweep adds up (order-free: maxima and counts).
     struct alignas(64) RangeResult {
