@@ -1,28 +1,57 @@
 #!/usr/bin/env bash
-# Runs each libFuzzer harness of fuzz/ (built by scripts/sanitize.sh into build-asan) for
-# FUZZ_SECONDS seconds (default 50; three harnesses, under three minutes in all), starting
-# from the seed corpus fuzz/corpus/NAME. New inputs go to a scratch corpus, not the
-# repository. A crash, leak, timeout or sanitizer report is copied to fuzz/regressions/NAME
-# (the suite replays it from then on: ctest -R Fuzz.replay) and fails the script. Prints how
-# many inputs each harness tried and the coverage it reached. FUZZ_KEEP=DIR keeps the grown
-# corpora in DIR/NAME (scripts/fuzz_coverage.sh DIR measures the parsers' line coverage).
+# Runs each libFuzzer harness of fuzz/ (clang, ASan + UBSan: the CMake preset asan-ubsan in
+# ./build-asan) starting from the seed corpus fuzz/corpus/NAME. New inputs go to a scratch
+# corpus, not the repository. Inputs slower than 20 s are timeouts; merely slow ones
+# (libFuzzer's slow-unit reports, which a loaded machine produces) are not findings. A
+# crash, leak, timeout or sanitizer report is copied to fuzz/regressions/NAME (the suite
+# replays it from then on: ctest -R Fuzz.replay) and fails the script. Prints how many
+# inputs each harness tried and the coverage it reached.
+#
+#   scripts/fuzz.sh [--build] [--ci]
+#
+# --build  configures the preset and builds only the three fuzzers (scripts/sanitize.sh
+#          builds them with everything else).
+# --ci     the bounded, reproducible run of the test job: a fixed seed and a fixed number of
+#          inputs per harness (about 40 s each on the 2-core CI machine; capped at 50 s), so
+#          the job tries the same inputs on every machine and cannot fail by chance.
+# Otherwise each harness runs FUZZ_SECONDS seconds (default 50) from a random seed, to find
+# new inputs. FUZZ_KEEP=DIR keeps the grown corpora in DIR/NAME (scripts/fuzz_coverage.sh DIR
+# measures the parsers' line coverage).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds="${FUZZ_SECONDS:-50}"
 build="${VIBROBED_FUZZ_BUILD:-build-asan}"
+names=(state_csv scenario sweep)
+ci=0
+for a in "$@"; do
+  case $a in
+    --build)
+      cmake --preset asan-ubsan >/dev/null
+      cmake --build "$build" -j"${VIBROBED_JOBS:-$(nproc)}" --target "${names[@]/#/fuzz_}" >/dev/null ;;
+    --ci) ci=1 ;;
+    *) echo "fuzz.sh: unknown option $a (--build, --ci)" >&2; exit 2 ;;
+  esac
+done
+declare -A ci_runs=([state_csv]=800000 [scenario]=60000 [sweep]=2000)
+seconds="${FUZZ_SECONDS:-50}"
 scratch="$(mktemp -d "${TMPDIR:-/tmp}/vibrobed-fuzz-XXXXXX")"
 trap 'rm -rf "$scratch"' EXIT
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 status=0
 total=0
-for name in state_csv scenario sweep; do
+for name in "${names[@]}"; do
   bin="$build/fuzz/fuzz_$name"
-  [ -x "$bin" ] || { echo "fuzz: $bin is missing (run scripts/sanitize.sh)" >&2; exit 1; }
+  [ -x "$bin" ] || { echo "fuzz: $bin is missing (scripts/fuzz.sh --build)" >&2; exit 1; }
   mkdir -p "$scratch/$name/corpus" "$scratch/$name/artifacts"
   log="$scratch/$name/log"
-  if ! "$bin" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len=4096 \
-       -print_final_stats=1 -artifact_prefix="$scratch/$name/artifacts/" \
+  if [ "$ci" = 1 ]; then
+    bound=(-seed=1 -runs="${ci_runs[$name]}" -max_total_time=50)
+  else
+    bound=(-max_total_time="$seconds")
+  fi
+  start=$(date +%s)
+  if ! "$bin" "${bound[@]}" -timeout=20 -report_slow_units=1000 -rss_limit_mb=2048 \
+       -max_len=4096 -print_final_stats=1 -artifact_prefix="$scratch/$name/artifacts/" \
        "$scratch/$name/corpus" "fuzz/corpus/$name" >"$log" 2>&1; then
     status=1
     tail -n 40 "$log" >&2
@@ -35,7 +64,7 @@ for name in state_csv scenario sweep; do
   done
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
   cov=$(grep -Eo 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -n 1)
-  echo "fuzz $name: ${runs:-0} inputs in ${seconds} s, $cov, corpus $(ls "$scratch/$name/corpus" | wc -l) new inputs"
+  echo "fuzz $name: ${runs:-0} inputs in $(($(date +%s) - start)) s, $cov, corpus $(ls "$scratch/$name/corpus" | wc -l) new inputs"
   total=$((total + ${runs:-0}))
   if [ -n "${FUZZ_KEEP:-}" ]; then
     mkdir -p "$FUZZ_KEEP/$name"

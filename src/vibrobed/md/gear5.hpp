@@ -89,8 +89,13 @@ namespace vibrobed {
 /// Returns the largest |r0 - ref| over coordinates of the new prediction [m] (for the
 /// neighbour-list rebuild test).
 // finite-math-only and no-signed-zeros let GCC vectorise the max reduction; they change no
-// arithmetic result for finite values.
-[[gnu::optimize("finite-math-only", "no-signed-zeros")]] inline double gear5_correct_predict_all(double* __restrict r0, double* __restrict r1,
+// arithmetic result for finite values. (clang has no per-function optimize attribute.)
+#if defined(__clang__)
+#define VIBROBED_GEAR5_REDUCTION_FLAGS
+#else
+#define VIBROBED_GEAR5_REDUCTION_FLAGS [[gnu::optimize("finite-math-only", "no-signed-zeros")]]
+#endif
+VIBROBED_GEAR5_REDUCTION_FLAGS inline double gear5_correct_predict_all(double* __restrict r0, double* __restrict r1,
                                         double* __restrict r2, double* __restrict r3,
                                         double* __restrict r4, double* __restrict r5,
                                         const double* __restrict acc, double dt,
