@@ -379,9 +379,10 @@ TYPED_TEST(TrajectoryDims, H5mdAndVtkKeepTheDimensionSpinsAndBoundaries) {
     const auto dir = fresh_dir("dim" + std::to_string(Dim));
     TrajectoryInfo info;
     info.dimension = Dim;
-    // int{Dim}, not Dim: a template parameter inside nlohmann::json's initializer list leaks
-    // the object it builds (LeakSanitizer, with GCC 12 and clang 14 alike).
-    info.scenario = {{"seed", 7}, {"dimension", int{Dim}}};
+    // Keys set one by one: assigning a braced list here leaks the object it builds
+    // (LeakSanitizer, with GCC 12 and clang 14 alike, nlohmann::json 3.11.2).
+    info.scenario["seed"] = 7;
+    info.scenario["dimension"] = Dim;
     info.gravity = 9.81;
     // Periodic sides of width 5 mm; a lid at 9 mm.
     for (int k = 0; k + 1 < Dim; ++k) {
