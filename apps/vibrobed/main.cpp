@@ -306,10 +306,20 @@ int cmd_study(const std::string& name, StudyOptions o, bool quiet) {
     });
     progress.finish();
     for (const auto& line : r.summary) std::cout << line << '\n';
+    // As `paper`: a point whose run breaks down physically is left out by design and the
+    // output says so; any other failure is an error (exit 3).
     for (const auto& fail : r.failures)
         std::cerr << "point left out (run failed): " << fail << '\n';
+    if (!r.failures.empty())
+        std::cout << fmt::format("study {}: {} point(s) left out: their runs failed (listed on "
+                                 "stderr and as \"failures\" in {}/study3d-results.json)\n",
+                                 name, r.failures.size(), o.out_dir);
     std::cout << fmt::format("study {}: {}/study3d.png, .svg; numbers in {}/study3d-results.json\n",
                              name, o.out_dir, o.out_dir);
+    if (r.unexpected_failures)
+        throw SimulationError(fmt::format("{} run(s) failed for another reason than a physics "
+                                          "breakdown (listed above); rerun to retry them",
+                                          r.unexpected_failures));
     return 0;
 }
 
@@ -462,6 +472,7 @@ int main(int argc, char** argv) {
     // The CLI, not the library, owns the process's signals.
     install_stop_handlers();
     paper_options.cancel = &stop_request;
+    study_options.cancel = &stop_request;
     try {
         if (*run) return cmd_run(run_args, out_dir, quiet);
         if (*resume)

@@ -3,6 +3,7 @@
 #include "vibrobed/analysis/fit.hpp"
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/run_directory.hpp"
+#include "vibrobed/analysis/series_sweeps.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
 #include "vibrobed/core/error.hpp"
@@ -112,59 +113,18 @@ struct SeriesRuns {
     std::vector<RunRecord> records;
 };
 
-/// Plans every series as a SweepSpec value, writes its base scenario and sweep file (for
-/// rerunning by hand with `vibrobed sweep`), runs what is missing into OUT/sweep.sqlite and
-/// returns each series' stored records.
+/// Plans, writes and runs every series (analysis/series_sweeps.hpp) and returns each
+/// series' stored records.
 std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
                                    const PaperOptions& o, PaperResult& result,
                                    const std::function<void(std::size_t, std::size_t)>& progress) {
-    fs::create_directories(fs::path(o.out_dir) / "scenarios");
-    fs::create_directories(fs::path(o.out_dir) / "sweeps");
-    std::vector<std::vector<std::string>> ids(list.size());
-    std::vector<PlannedRun> plan;
-    std::map<std::string, bool> seen;
-    for (std::size_t k = 0; k < list.size(); ++k) {
-        const auto& s = list[k];
-        const auto scen = fs::path(o.out_dir) / "scenarios" / (s.id + ".toml");
-        const auto sweep = fs::path(o.out_dir) / "sweeps" / (s.id + ".toml");
-        SweepSpec spec;
-        spec.path = sweep.string();
-        spec.base = scen.string();
-        spec.base_document = base_document(s, cyc);
-        spec.zip = s.zip;
-        spec.vary = s.vary;
-        write_file_atomic(scen.string(),
-                          fmt::format("# Base scenario of series '{}': {}\n", s.id, s.label) +
-                              spec.base_document->to_toml());
-        write_file_atomic(sweep.string(), fmt::format("# Series '{}': {}\n", s.id, s.label) +
-                                              sweep_to_toml(spec, "../scenarios/" + s.id + ".toml"));
-        for (auto& p : plan_sweep(spec)) {
-            ids[k].push_back(p.run_id);
-            if (!seen[p.run_id]) {
-                seen[p.run_id] = true;
-                plan.push_back(std::move(p));
-            }
-        }
-    }
-    SweepOptions so;
-    so.out_dir = o.out_dir;
-    so.jobs = o.jobs;
-    so.cancel = o.cancel;
-    const std::size_t total = plan.size();
-    const auto report = run_sweep(plan, so, [&](const SweepProgress& p) {
-        if (progress) progress(total - p.to_run + p.finished + p.failed, total);
-    });
-    result.failures = report.failures;
-    for (const auto& kind : report.failure_kinds)
-        result.unexpected_failures += kind != "simulation";
-    ResultsStore store(store_path_for(o.out_dir), ResultsStore::Mode::read_only);
+    std::vector<SeriesSweep> sweeps;
+    for (const auto& s : list) sweeps.push_back({s.id, s.label, "", base_document(s, cyc), s.vary, s.zip});
+    auto r = run_series_sweeps(sweeps, {o.out_dir, o.jobs, o.cancel}, progress);
+    result.failures = std::move(r.failures);
+    result.unexpected_failures = r.unexpected_failures;
     std::vector<SeriesRuns> out;
-    for (std::size_t k = 0; k < list.size(); ++k) {
-        SeriesRuns sr{list[k], {}};
-        for (const auto& id : ids[k])
-            if (auto r = store.get(id)) sr.records.push_back(std::move(*r));
-        out.push_back(std::move(sr));
-    }
+    for (std::size_t k = 0; k < list.size(); ++k) out.push_back({list[k], std::move(r.records[k])});
     return out;
 }
 

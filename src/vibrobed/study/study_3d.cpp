@@ -2,6 +2,7 @@
 
 #include "vibrobed/analysis/fit.hpp"
 #include "vibrobed/analysis/results_store.hpp"
+#include "vibrobed/analysis/series_sweeps.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
 #include "vibrobed/core/error.hpp"
@@ -187,55 +188,19 @@ struct SeriesRuns {
     std::vector<RunRecord> records;
 };
 
+/// Plans, writes and runs every series (analysis/series_sweeps.hpp) and returns each
+/// series' stored records.
 std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
                                    const StudyOptions& o, StudyResult& result,
                                    const std::function<void(std::size_t, std::size_t)>& progress) {
-    fs::create_directories(fs::path(o.out_dir) / "scenarios");
-    fs::create_directories(fs::path(o.out_dir) / "sweeps");
-    std::vector<std::vector<std::string>> ids(list.size());
-    std::vector<PlannedRun> plan;
-    std::map<std::string, bool> seen;
-    for (std::size_t k = 0; k < list.size(); ++k) {
-        const auto& s = list[k];
-        const auto scen = fs::path(o.out_dir) / "scenarios" / (s.id + ".toml");
-        const auto sweep = fs::path(o.out_dir) / "sweeps" / (s.id + ".toml");
-        SweepSpec spec;
-        spec.path = sweep.string();
-        spec.base = scen.string();
-        spec.base_document = base_document(s, cyc);
-        spec.vary = {axis_of(s)};
-        // The files, for rerunning a series by hand with `vibrobed sweep`.
-        write_file_atomic(scen.string(),
-                          fmt::format("# Base scenario of series '{}' of vibrobed study 3d: {}\n",
-                                      s.id, s.label) +
-                              spec.base_document->to_toml());
-        write_file_atomic(sweep.string(),
-                          fmt::format("# Series '{}' of vibrobed study 3d: {}\n", s.id, s.label) +
-                              sweep_to_toml(spec, "../scenarios/" + s.id + ".toml"));
-        for (auto& p : plan_sweep(spec)) {
-            ids[k].push_back(p.run_id);
-            if (!seen[p.run_id]) {
-                seen[p.run_id] = true;
-                plan.push_back(std::move(p));
-            }
-        }
-    }
-    SweepOptions so;
-    so.out_dir = o.out_dir;
-    so.jobs = o.jobs;
-    const std::size_t total = plan.size();
-    const auto report = run_sweep(plan, so, [&](const SweepProgress& p) {
-        if (progress) progress(total - p.to_run + p.finished + p.failed, total);
-    });
-    result.failures = report.failures;
-    ResultsStore store(store_path_for(o.out_dir), ResultsStore::Mode::read_only);
+    std::vector<SeriesSweep> sweeps;
+    for (const auto& s : list)
+        sweeps.push_back({s.id, s.label, " of vibrobed study 3d", base_document(s, cyc), {axis_of(s)}, false});
+    auto r = run_series_sweeps(sweeps, {o.out_dir, o.jobs, o.cancel}, progress);
+    result.failures = std::move(r.failures);
+    result.unexpected_failures = r.unexpected_failures;
     std::vector<SeriesRuns> out;
-    for (std::size_t k = 0; k < list.size(); ++k) {
-        SeriesRuns sr{list[k], {}};
-        for (const auto& id : ids[k])
-            if (auto r = store.get(id)) sr.records.push_back(std::move(*r));
-        out.push_back(std::move(sr));
-    }
+    for (std::size_t k = 0; k < list.size(); ++k) out.push_back({list[k], std::move(r.records[k])});
     return out;
 }
 

@@ -5,6 +5,8 @@
 // fixed N, and against N (and X) in a fixed container, by ED with MD checks, frictionless
 // and (full study) with friction. docs/3d.md describes the series and compares the
 // exponents with the 2D paper, the 1D column (Eq. 4) and Yang & Candela's 3D measurement.
+#include "vibrobed/core/cancel.hpp"
+
 #include <cstddef>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -20,6 +22,9 @@ struct StudyOptions {
     bool quick = false;
     /// Worker threads (0 = all cores).
     std::size_t jobs = 0;
+    /// When requested, every run in flight checkpoints and the study stops with Cancelled
+    /// (rerunning resumes them). Not owned; may be null.
+    const CancelToken* cancel = nullptr;
 };
 
 struct StudyResult {
@@ -29,6 +34,9 @@ struct StudyResult {
     std::vector<std::string> summary;
     /// Runs that failed ("run id: message"); their points are missing from the figure.
     std::vector<std::string> failures;
+    /// How many of them failed for another reason than a physics breakdown
+    /// (SimulationError): those are not left out by design, and the command fails.
+    std::size_t unexpected_failures = 0;
 };
 
 /// The studies: "3d".
