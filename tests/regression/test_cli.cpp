@@ -1,5 +1,7 @@
 // The command line: exit statuses, one-line errors naming the key, no overwriting, and
 // bit-for-bit reproducible summaries.
+#include "../support/cli_fixture.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -10,65 +12,16 @@
 #include <sstream>
 #include <sys/wait.h>
 
+using namespace vibrobed::test;
 namespace fs = std::filesystem;
 
 namespace {
 
-const char* kSmallBed = R"(seed = 3
-[particles]
-count = 20
-diameter = 1e-3
-[box]
-width = 8e-3
-[drive]
-frequency = 50.0
-acceleration = 8.0
-[contact]
-restitution = 0.9
-contact_time = 5e-5
-[run]
-transient_cycles = 5
-measure_cycles = 10
-samples_per_cycle = 4
-[output]
-snapshot_interval = 5
-)";
+const std::string kSmallBed = small_bed(5, 10, "[output]\nsnapshot_interval = 5\n");
 
-struct Result {
-    int status;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public CliTest {
   protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("vibrobed_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-
-    fs::path write(const std::string& name, const std::string& text) {
-        const auto p = dir_ / name;
-        std::ofstream(p) << text;
-        return p;
-    }
-    Result run(const std::string& args) {
-        const auto out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-        const std::string cmd = std::string(VIBROBED_CLI) + " " + args + " >" + out.string() +
-                                " 2>" + err.string() + " </dev/null";
-        const int raw = std::system(cmd.c_str());
-        return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
-    }
-    fs::path dir_;
+    CliResult run(const std::string& args) { return cli(args); }
 };
 
 nlohmann::json without_timings(nlohmann::json j) {

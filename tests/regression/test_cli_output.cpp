@@ -2,6 +2,8 @@
 // units and 4 significant digits; a run too short for block averaging reports its error as
 // unknown (null in summary.json, "n/a" on screen, never 0), and `fit` leaves such runs out
 // of a weighted fit by the rule of docs/sweeps.md.
+#include "../support/cli_fixture.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,64 +14,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+using namespace vibrobed::test;
 namespace fs = std::filesystem;
 
 namespace {
 
-const char* kSmallBed = R"(seed = 3
-[particles]
-count = 20
-diameter = 1e-3
-[box]
-width = 8e-3
-[drive]
-frequency = 50.0
-acceleration = 8.0
-[contact]
-restitution = 0.9
-contact_time = 5e-5
-[run]
-transient_cycles = 5
-measure_cycles = 10
-samples_per_cycle = 4
-)";
+const std::string kSmallBed = small_bed(5, 10);
 
-struct Result {
-    int status;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-class CliOutput : public ::testing::Test {
+class CliOutput : public CliTest {
   protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("vibrobed_cli_output_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                "_" + std::to_string(getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    fs::path write(const std::string& name, const std::string& text) {
-        const auto p = dir_ / name;
-        std::ofstream(p) << text;
-        return p;
-    }
-    Result run(const std::string& args) {
-        const auto out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-        const std::string cmd = std::string(VIBROBED_CLI) + " " + args + " >" + out.string() +
-                                " 2>" + err.string() + " </dev/null";
-        const int raw = std::system(cmd.c_str());
-        return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
-    }
-    fs::path dir_;
+    CliResult run(const std::string& args) { return cli(args); }
 };
 
 } // namespace

@@ -17,23 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kBed = R"(seed = 3
-[particles]
-count = 20
-diameter = 1e-3
-[box]
-width = 8e-3
-[drive]
-frequency = 50.0
-acceleration = 8.0
-[contact]
-restitution = 0.9
-contact_time = 5e-5
-[run]
-transient_cycles = 2
-measure_cycles = 6
-samples_per_cycle = 4
-)";
+const std::string kBed = small_bed(2, 6);
 
 /// "N runs: A already done, R recovered ..., X ran, F failed[, E run by another process]".
 struct Report {

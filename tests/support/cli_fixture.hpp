@@ -67,6 +67,17 @@ class CliTest : public ::testing::Test {
     std::filesystem::path dir_;
 };
 
+/// The small bed of the command-line tests: 20 beads of 1 mm in a box 8 mm wide with walls,
+/// f = 50 Hz, alpha = 8, eps = 0.9, t_c = 5e-5 s, seed 3, 4 samples per cycle; a run takes a
+/// fraction of a second. extra is appended (further tables, e.g. "[output]\n...").
+inline std::string small_bed(int transient_cycles, int measure_cycles, const std::string& extra = "") {
+    return "seed = 3\n[particles]\ncount = 20\ndiameter = 1e-3\n[box]\nwidth = 8e-3\n"
+           "[drive]\nfrequency = 50.0\nacceleration = 8.0\n"
+           "[contact]\nrestitution = 0.9\ncontact_time = 5e-5\n[run]\ntransient_cycles = " +
+           std::to_string(transient_cycles) + "\nmeasure_cycles = " + std::to_string(measure_cycles) +
+           "\nsamples_per_cycle = 4\n" + extra;
+}
+
 /// Number of lines of a message (1 for "error: ...\n").
 inline long lines_of(const std::string& s) {
     long n = 0;
