@@ -41,6 +41,15 @@ if(VIBROBED_BUILD_TESTS)
 endif()
 add_subdirectory(src/vibrobed)
 add_subdirectory(apps/vibrobed)
+# Under the sanitizers, the command-line front end and the modules that only orchestrate
+# runs (LAMMPS deck writing and import, the paper's and the studies' series and figures) are
+# built without optimisation: they hold no hot loop, and it shortens the sanitizer build.
+# The engines, the parsers the fuzzers drive, the runner and the sweeps keep the preset's -O1.
+if(VIBROBED_SANITIZE)
+  foreach(t vibrobed_cli vibrobed_lammps vibrobed_paper vibrobed_study)
+    target_compile_options(${t} PRIVATE -O0)
+  endforeach()
+endif()
 if(VIBROBED_BUILD_PYTHON)
   add_subdirectory(python)
 endif()

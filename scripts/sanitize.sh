@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# The sanitizer and fuzz build (CMake preset asan-ubsan: clang, ASan + UBSan, libFuzzer
-# coverage) in ./build-asan: the vibrobed CLI, the tests and the fuzzers. Then runs the
-# unit, property and cli labels under the sanitizers, except the few end-to-end tests that
-# run dozens of whole simulations (kill -9 and resume of sweeps, every example scenario, the
-# cluster path, results saved elsewhere after a failed write): under ASan they take 5-30
-# times as long as in the ordinary build, which runs them, and the code they drive is also
-# run by the shorter cli tests here. The validation label is left out (its long physics
-# runs take hours under ASan). Any sanitizer report fails the test that triggered it.
-# Prints the time of each stage (docs/reliability.md gives the figures).
+# The sanitizer stage of the test job: the CMake preset asan-ubsan (clang, ASan + UBSan with
+# -fno-sanitize-recover, libFuzzer coverage; the library at -O1, the test code at -O0 with
+# one precompiled header) built in ./build-asan: the vibrobed CLI, the tests and the
+# fuzzers. Then runs the unit, property, cli and regression labels under the sanitizers,
+# except the few end-to-end tests that run dozens of whole simulations (kill -9 and resume
+# of sweeps, every example scenario, the cluster path, results saved elsewhere after a
+# failed write): under ASan they take 5-30 times as long as in the ordinary build, which
+# runs them, and the code they drive is also run by the shorter cli tests here. The
+# validation label is left out (its long physics runs take hours under ASan). Any
+# sanitizer report fails the test that triggered it. Prints the time of each stage
+# (docs/reliability.md gives the figures).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${VIBROBED_JOBS:-$(nproc)}"
@@ -23,5 +25,8 @@ cmake --build build-asan -j"$jobs"
 built=$(date +%s)
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-(cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 -L 'unit|property|cli' -E "$slow")
+# Threads that wait sleep instead of spinning: two tests at a time, some with 2-3 OpenMP
+# threads, oversubscribe the 2 cores, and spinning threads then take 4-5 times as long.
+export OMP_WAIT_POLICY=passive
+(cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 900 -L 'unit|property|cli|regression' -E "$slow")
 echo "sanitizers: build $((built - start)) s, tests $(($(date +%s) - built)) s"

@@ -1,6 +1,50 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The settings every test executable shares (vibrobed_test_target): the include path of
+# tests/support, the definitions the tests read, and under the sanitizers (the preset
+# asan-ubsan) two measures that halve the sanitizer build's compile time: the test code
+# itself is built without optimisation (the engines it drives are compiled into the
+# library, which keeps the preset's -O1), and GoogleTest, nlohmann-json, fmt and the
+# standard headers are parsed once, into a precompiled header that every test reuses.
+option(VIBROBED_TEST_PCH "One precompiled header for all tests (third-party and standard headers)"
+       ${VIBROBED_SANITIZE})
+find_program(VIBROBED_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT VIBROBED_TEST_PYTHON)
+  find_program(VIBROBED_TEST_PYTHON NAMES python3 REQUIRED)
+endif()
+add_library(vibrobed_test_settings INTERFACE)
+target_include_directories(vibrobed_test_settings INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(vibrobed_test_settings INTERFACE cxx_std_20)
+target_link_libraries(vibrobed_test_settings INTERFACE GTest::gtest_main fmt::fmt
+                                                       nlohmann_json::nlohmann_json)
+target_compile_definitions(vibrobed_test_settings INTERFACE
+  VIBROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIBROBED_CLI="$<TARGET_FILE:vibrobed_cli>"
+  VIBROBED_PYTHON="${VIBROBED_TEST_PYTHON}"
+  VIBROBED_TRAJECTORY_READER="${CMAKE_CURRENT_SOURCE_DIR}/io/read_trajectory.py")
+if(VIBROBED_SANITIZE)
+  target_compile_options(vibrobed_test_settings INTERFACE -O0)
+  # tests/support/build.hpp: a few long randomised tests take a smaller instance there.
+  target_compile_definitions(vibrobed_test_settings INTERFACE VIBROBED_SANITIZED_BUILD=1)
+endif()
+if(VIBROBED_TEST_PCH)
+  # An executable (linked with gtest_main) so that it is compiled exactly as the tests are.
+  add_executable(vibrobed_test_pch support/pch_host.cpp)
+  target_link_libraries(vibrobed_test_pch PRIVATE vibrobed_test_settings)
+  target_precompile_headers(vibrobed_test_pch PRIVATE
+    <gtest/gtest.h> <nlohmann/json.hpp> <fmt/format.h> <algorithm> <chrono> <cmath> <cstdint>
+    <cstdio> <cstdlib> <filesystem> <fstream> <functional> <limits> <map> <memory> <numbers>
+    <optional> <regex> <set> <sstream> <string> <thread> <vector>)
+endif()
+
+# vibrobed_test_target(NAME): the shared settings above on an existing test executable.
+function(vibrobed_test_target name)
+  target_link_libraries(${name} PRIVATE vibrobed_test_settings)
+  if(VIBROBED_TEST_PCH)
+    target_precompile_headers(${name} REUSE_FROM vibrobed_test_pch)
+  endif()
+endfunction()
+
 # vibrobed_test(NAME LABEL SOURCES...): one GoogleTest executable, registered with ctest
 # under the label (unit | property | validation | regression | cli). Listed explicitly.
 # VIBROBED_BUILD_VALIDATION_TESTS=OFF leaves out the validation label (long physics runs;
@@ -11,9 +55,8 @@ function(vibrobed_test name label)
   endif()
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE vibrobed GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE
-    VIBROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIBROBED_CLI="$<TARGET_FILE:vibrobed_cli>")
+  target_link_libraries(${name} PRIVATE vibrobed)
+  vibrobed_test_target(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 

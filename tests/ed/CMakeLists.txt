@@ -4,8 +4,8 @@
 foreach(name test_ed_kinematics test_ed_plate_root test_ed_event_queue test_ed_engine
              test_ed_haff test_ed_rough test_ed_cylinder_column)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE vibrobed_ed GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE vibrobed_ed)
+  vibrobed_test_target(${name})
   vibrobed_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "unit")
 endforeach()

@@ -1,5 +1,5 @@
-// Event queue (ed/event_queue.hpp) against a sorted std::vector reference (issue 3,
-// acceptance test (f); cf. DynamO event_sorters_test.cpp).
+// Event queue (ed/event_queue.hpp) against a plain reference, the minimum of a std::vector
+// (issue 3, acceptance test (f); cf. DynamO event_sorters_test.cpp).
 #include "vibrobed/core/rng.hpp"
 #include "vibrobed/ed/event_queue.hpp"
 
@@ -14,12 +14,13 @@
 namespace vibrobed::ed {
 namespace {
 
-/// Reference: every (time, index) pair sorted; the minimum is the first element.
+/// Reference: the minimum of every (time, index) pair.
 std::pair<double, std::size_t> reference_min(const std::vector<double>& keys) {
-    std::vector<std::pair<double, std::size_t>> v;
-    for (std::size_t i = 0; i < keys.size(); ++i) v.emplace_back(keys[i], i);
-    std::sort(v.begin(), v.end());
-    return v.front();
+    // The smallest key, ties to the smallest index (a linear scan; strict < keeps the first).
+    std::pair<double, std::size_t> best{keys.front(), 0};
+    for (std::size_t i = 1; i < keys.size(); ++i)
+        if (keys[i] < best.first) best = {keys[i], i};
+    return best;
 }
 
 TEST(EventQueue, EmptyAndSingle) {

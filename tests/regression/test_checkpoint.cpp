@@ -2,6 +2,7 @@
 // resumed is the run that was never stopped, to the last bit of final.csv and of every
 // observable of summary.json; the engines' states round-trip through the checkpoint format in
 // 1D, 2D and 3D with the ED event queue exactly as it was; corrupt files are refused.
+#include "support/build.hpp"
 #include "support/engines.hpp"
 #include "vibrobed/core/rng.hpp"
 #include "vibrobed/io/checkpoint.hpp"
@@ -461,12 +462,14 @@ TEST(CheckpointEngines, MdStateRoundTripsAfterReordersWithOtherThreadCounts) {
         o.reorder_min_beads = 0;
         o.min_beads_per_thread = 16;
         o.threads = 2;
+        // Under the sanitizers a shorter warm-up and run (still dozens of reorders).
+        const double t = test::kSanitizedBuild ? 2e-3 : 0.01;
         for (const std::size_t resume_threads : {std::size_t{1}, std::size_t{3}}) {
             SCOPED_TRACE(fmt::format("dimension {}, resumed with {} threads", dim, resume_threads));
             if (dim == 2)
-                engine_round_trip<MdEngine<2>>(s, 2e-3, 0.01, 0.01, &o, resume_threads);
+                engine_round_trip<MdEngine<2>>(s, 2e-3, t, t, &o, resume_threads);
             else
-                engine_round_trip<MdEngine<3>>(s, 2e-3, 0.01, 0.01, &o, resume_threads);
+                engine_round_trip<MdEngine<3>>(s, 2e-3, t, t, &o, resume_threads);
         }
     }
 }
