@@ -3,8 +3,8 @@
 # -fno-sanitize-recover, libFuzzer coverage; the library at -O1, the test code at -O0 with
 # one precompiled header) built in ./build-asan: the vibrobed CLI, the tests and the
 # fuzzers. Then runs the unit, property, cli and regression labels under the sanitizers,
-# except the few end-to-end tests that run dozens of whole simulations (kill -9 and resume
-# of sweeps, every example scenario, the cluster path, results saved elsewhere after a
+# except the few end-to-end tests that run dozens of whole simulations (kill -9, SIGTERM and
+# resume of sweeps, every example scenario, the cluster path, results saved elsewhere after a
 # failed write): under ASan they take 5-30 times as long as in the ordinary build, which
 # runs them, and the code they drive is also run by the shorter cli tests here. The
 # validation label is left out (its long physics runs take hours under ASan). Any
@@ -18,6 +18,7 @@ slow+='|InitialStateCli\.ResultsThatCannotBeWrittenAreSavedElsewhere'
 slow+='|SweepCli\.KilledSweepResumesWithEveryPointOnceAndNoFinishedRunRepeated'
 slow+='|SweepCli\.ShardsThroughTheClusterPathCollectToTheSameStoreAsTheLocalPool'
 slow+='|SweepCli\.SbatchScriptIsWellFormedAndRunsItsShard'
+slow+='|ResumeCli\.SigtermToASweepThenRerunContinuesItsRuns'
 slow+='|Cli\.EveryExampleScenarioRunsBriefly)$'
 start=$(date +%s)
 cmake --preset asan-ubsan >/dev/null

@@ -2,13 +2,14 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # The settings every test executable shares (vibrobed_test_target): the include path of
-# tests/support, the definitions the tests read, and under the sanitizers (the preset
-# asan-ubsan) two measures that halve the sanitizer build's compile time: the test code
-# itself is built without optimisation (the engines it drives are compiled into the
-# library, which keeps the preset's -O1), and GoogleTest, nlohmann-json, fmt and the
-# standard headers are parsed once, into a precompiled header that every test reuses.
-option(VIBROBED_TEST_PCH "One precompiled header for all tests (third-party and standard headers)"
-       ${VIBROBED_SANITIZE})
+# tests/support, the definitions the tests read, and two measures that keep the test job
+# within its time: GoogleTest, nlohmann-json, fmt and the standard headers are parsed once,
+# into a precompiled header that every test reuses (parsing them was a third of a test's
+# compile time at -O3 and most of it at -O0), and the test code itself is optimised less
+# than the library it drives (-O1 in a Release build, -O0 under the sanitizers, where the
+# library keeps the preset's -O1): the engines and every hot loop are compiled into the
+# library, the tests' own code only sets up, compares and reports.
+option(VIBROBED_TEST_PCH "One precompiled header for all tests (third-party and standard headers)" ON)
 find_program(VIBROBED_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT VIBROBED_TEST_PYTHON)
   find_program(VIBROBED_TEST_PYTHON NAMES python3 REQUIRED)
@@ -22,7 +23,12 @@ target_compile_definitions(vibrobed_test_settings INTERFACE
   VIBROBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VIBROBED_CLI="$<TARGET_FILE:vibrobed_cli>"
   VIBROBED_PYTHON="${VIBROBED_TEST_PYTHON}"
   VIBROBED_TRAJECTORY_READER="${CMAKE_CURRENT_SOURCE_DIR}/io/read_trajectory.py")
-if(VIBROBED_SANITIZE)
+if(NOT VIBROBED_SANITIZE)
+  # GCC 12 at -O1 reports false buffer overflows in std::string concatenation
+  # (-Wstringop-overflow, a known false positive): off for the tests.
+  target_compile_options(vibrobed_test_settings INTERFACE $<$<CONFIG:Release>:-O1>
+                         $<$<CXX_COMPILER_ID:GNU>:-Wno-stringop-overflow>)
+else()
   target_compile_options(vibrobed_test_settings INTERFACE -O0)
   # tests/support/build.hpp: a few long randomised tests take a smaller instance there.
   target_compile_definitions(vibrobed_test_settings INTERFACE VIBROBED_SANITIZED_BUILD=1)
@@ -42,6 +48,15 @@ function(vibrobed_test_target name)
   target_link_libraries(${name} PRIVATE vibrobed_test_settings)
   if(VIBROBED_TEST_PCH)
     target_precompile_headers(${name} REUSE_FROM vibrobed_test_pch)
+  endif()
+endfunction()
+
+# vibrobed_test_warnings(NAME): the project's warning set on a test, without -Wpedantic,
+# which changes the predefined macros and so could not use the shared precompiled header.
+function(vibrobed_test_warnings name)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+  if(VIBROBED_WERROR)
+    target_compile_options(${name} PRIVATE -Werror)
   endif()
 endfunction()
 

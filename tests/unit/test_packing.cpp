@@ -180,8 +180,11 @@ TEST(Packing, Lattice2DIsThePaperTriangularPacking) {
     std::size_t i = 0;
     for (std::size_t row = 0; i < 50; ++row)
         for (std::size_t c = 0; c < (row % 2 ? 12u : 13u) && i < 50; ++c, ++i) {
-            EXPECT_EQ(r[i][0], 0.5 * kD + (row % 2 ? 0.5 * kD : 0.0) + static_cast<double>(c) * kD);
-            EXPECT_EQ(r[i].z(), 0.5 * kD + static_cast<double>(row) * kRowPitch * kD);
+            // To 4 ulp: the expected value is computed here, in code compiled with other flags
+            // than the library (a fused multiply-add may round it differently).
+            EXPECT_DOUBLE_EQ(r[i][0],
+                             0.5 * kD + (row % 2 ? 0.5 * kD : 0.0) + static_cast<double>(c) * kD);
+            EXPECT_DOUBLE_EQ(r[i].z(), 0.5 * kD + static_cast<double>(row) * kRowPitch * kD);
         }
     const auto l = lattice_layers<2>(s);
     EXPECT_EQ(l.period_counts, (std::vector<std::size_t>{13, 12}));
