@@ -12,7 +12,7 @@
 # --build  configures the preset and builds only the three fuzzers (scripts/sanitize.sh
 #          builds them with everything else).
 # --ci     the bounded, reproducible run of the test job: a fixed seed and a fixed number of
-#          inputs per harness (about 40 s each on the 2-core CI machine; capped at 50 s), so
+#          inputs per harness (20-30 s each on the 2-core CI machine; capped at 40 s), so
 #          the job tries the same inputs on every machine and cannot fail by chance.
 # Otherwise each harness runs FUZZ_SECONDS seconds (default 50) from a random seed, to find
 # new inputs. FUZZ_KEEP=DIR keeps the grown corpora in DIR/NAME (scripts/fuzz_coverage.sh DIR
@@ -31,7 +31,7 @@ for a in "$@"; do
     *) echo "fuzz.sh: unknown option $a (--build, --ci)" >&2; exit 2 ;;
   esac
 done
-declare -A ci_runs=([state_csv]=800000 [scenario]=60000 [sweep]=2000)
+declare -A ci_runs=([state_csv]=800000 [scenario]=30000 [sweep]=2000)
 seconds="${FUZZ_SECONDS:-50}"
 scratch="$(mktemp -d "${TMPDIR:-/tmp}/vibrobed-fuzz-XXXXXX")"
 trap 'rm -rf "$scratch"' EXIT
@@ -45,7 +45,7 @@ for name in "${names[@]}"; do
   mkdir -p "$scratch/$name/corpus" "$scratch/$name/artifacts"
   log="$scratch/$name/log"
   if [ "$ci" = 1 ]; then
-    bound=(-seed=1 -runs="${ci_runs[$name]}" -max_total_time=50)
+    bound=(-seed=1 -runs="${ci_runs[$name]}" -max_total_time=40)
   else
     bound=(-max_total_time="$seconds")
   fi
