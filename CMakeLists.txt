@@ -41,13 +41,30 @@ if(VIBROBED_BUILD_TESTS)
 endif()
 add_subdirectory(src/vibrobed)
 add_subdirectory(apps/vibrobed)
-# Under the sanitizers, the command-line front end and the modules that only orchestrate
-# runs (LAMMPS deck writing and import, the paper's and the studies' series and figures) are
-# built without optimisation: they hold no hot loop, and it shortens the sanitizer build.
-# The engines, the parsers the fuzzers drive, the runner and the sweeps keep the preset's -O1.
+# Under the sanitizers, the command-line front end, the modules that only orchestrate runs
+# (LAMMPS deck writing and import, the paper's and the studies' series and figures) and the
+# output, checkpoint, runner and sweep code are built without optimisation: they hold no
+# hot loop, and -O0 compiles them in two thirds of the time. The engines, the scenario and
+# packing code, and the parsers and checks the fuzzers drive (scenario TOML, state CSV,
+# sweep files, the pre-flight check) keep the preset's -O1.
 if(VIBROBED_SANITIZE)
   foreach(t vibrobed_cli vibrobed_lammps vibrobed_paper vibrobed_study)
     target_compile_options(${t} PRIVATE -O0)
+  endforeach()
+  set(_vibrobed_lib ${PROJECT_SOURCE_DIR}/src/vibrobed)
+  foreach(f writers summary output_check trajectory trajectory_xyz trajectory_h5md
+            trajectory_vtk checkpoint profile_table)
+    set_source_files_properties(${_vibrobed_lib}/io/${f}.cpp TARGET_DIRECTORY vibrobed_io
+                                PROPERTIES COMPILE_OPTIONS -O0)
+  endforeach()
+  foreach(f run run_output checkpoint)
+    set_source_files_properties(${_vibrobed_lib}/runner/${f}.cpp TARGET_DIRECTORY vibrobed_runner
+                                PROPERTIES COMPILE_OPTIONS -O0)
+  endforeach()
+  foreach(f run_id run_claim run_directory results_store sweep_runner slurm_script fit store_fit
+            series_sweeps)
+    set_source_files_properties(${_vibrobed_lib}/analysis/${f}.cpp TARGET_DIRECTORY vibrobed_analysis
+                                PROPERTIES COMPILE_OPTIONS -O0)
   endforeach()
 endif()
 if(VIBROBED_BUILD_PYTHON)

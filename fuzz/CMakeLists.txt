@@ -23,6 +23,7 @@ foreach(name IN LISTS VIBROBED_FUZZ_HARNESSES)
     add_executable(fuzz_${name} fuzz_${name}.cpp)
     target_link_libraries(fuzz_${name} PRIVATE ${libs})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    vibrobed_fuzz_coverage(fuzz_${name})
     target_compile_definitions(fuzz_${name} PRIVATE
       VIBROBED_FUZZ_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   endif()

@@ -12,7 +12,7 @@
 # --build  configures the preset and builds only the three fuzzers (scripts/sanitize.sh
 #          builds them with everything else).
 # --ci     the bounded, reproducible run of the test job: a fixed seed and a fixed number of
-#          inputs per harness (20-30 s each on the 2-core CI machine; capped at 40 s), so
+#          inputs per harness (13-40 s each on the 2-core CI machine; capped at 55 s), so
 #          the job tries the same inputs on every machine and cannot fail by chance.
 # Otherwise each harness runs FUZZ_SECONDS seconds (default 50) from a random seed, to find
 # new inputs. FUZZ_KEEP=DIR keeps the grown corpora in DIR/NAME (scripts/fuzz_coverage.sh DIR
@@ -45,7 +45,7 @@ for name in "${names[@]}"; do
   mkdir -p "$scratch/$name/corpus" "$scratch/$name/artifacts"
   log="$scratch/$name/log"
   if [ "$ci" = 1 ]; then
-    bound=(-seed=1 -runs="${ci_runs[$name]}" -max_total_time=40)
+    bound=(-seed=1 -runs="${ci_runs[$name]}" -max_total_time=55)
   else
     bound=(-max_total_time="$seconds")
   fi

@@ -6,7 +6,7 @@ packages=(build-essential cmake pkg-config git libtomlplusplus-dev libcli11-dev 
           libfmt-dev libgtest-dev libgmock-dev googletest libbenchmark-dev libsqlite3-dev libgsl-dev
           python3-matplotlib python3-h5py parallel slurmctld slurmd slurm-client munge
           python3-dev pybind11-dev python3-numpy python3-pytest python3-nbclient python3-nbformat
-          python3-ipykernel lammps openmpi-bin clang libclang-rt-14-dev)
+          python3-ipykernel lammps openmpi-bin clang libclang-rt-14-dev lld)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

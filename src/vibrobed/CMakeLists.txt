@@ -63,6 +63,7 @@ if(TARGET vibrobed_ed)
   target_compile_definitions(vibrobed_runner PRIVATE VIBROBED_HAVE_ED=1)
 endif()
 vibrobed_warnings(vibrobed_runner)
+vibrobed_fuzz_coverage(vibrobed_scenario vibrobed_io vibrobed_runner)
 
 # LAMMPS as an external engine (docs/lammps.md): export a scenario as an input deck, run
 # the program, import its output. Uses the runner's protocol and observables, no engine.

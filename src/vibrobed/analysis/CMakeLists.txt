@@ -11,3 +11,4 @@ target_link_libraries(vibrobed_analysis
   PUBLIC vibrobed_runner vibrobed_lammps nlohmann_json::nlohmann_json
   PRIVATE SQLite::SQLite3 GSL::gsl tomlplusplus::tomlplusplus fmt::fmt Threads::Threads)
 vibrobed_warnings(vibrobed_analysis)
+vibrobed_fuzz_coverage(vibrobed_analysis)
