@@ -72,6 +72,10 @@ template <int Dim> void md_bed(benchmark::State& state, Container c, Integrator 
         benchmark::Counter(static_cast<double>(steps) * n,
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
     state.counters["bytes_per_bead"] = (static_cast<double>(heap1) - static_cast<double>(heap0)) / n;
+    // Neighbour-list builds per 1000 steps and listed pairs per bead, over the whole run.
+    const auto st = e.stats();
+    state.counters["builds_per_kstep"] = st.extra[1].second / st.extra[0].second * 1000;
+    state.counters["pairs_per_bead"] = st.extra[2].second / n;
 }
 
 template <int Dim> void ed_bed(benchmark::State& state, Container c) {

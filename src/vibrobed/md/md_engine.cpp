@@ -107,7 +107,7 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
         p.domain.period[k] = vertical ? scenario.box.height : scenario.box.extent(k);
     }
     shifts_ = image_shifts(p.domain);
-    p.skin = options.skin > 0.0 ? options.skin : 0.5 * scenario.particles.diameter;
+    p.skin = options.skin > 0.0 ? options.skin : md_automatic_skin(Dim, scenario.particles.diameter);
     p.rebuild_threshold = 0.5 * p.skin / std::sqrt(static_cast<double>(Dim));
     const double w = scenario.drive.angular_frequency();
     p.rot_sin = std::sin(w * p.dt);

@@ -317,7 +317,7 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work, double s
     if (md) {
         // Neighbour pairs: the beads within d_max + skin, at close packing, counted once; two
         // lists live during a rebuild.
-        const double skin = c.md.skin > 0.0 ? c.md.skin : 0.5 * d0;
+        const double skin = c.md.skin > 0.0 ? c.md.skin : md_automatic_skin(s.dim, d0);
         const double within =
             std::min(std::max(0.0, N - 1.0),
                      packing_number_density(D) * ball_volume(D) * std::pow((a + skin) / d0, Dd));

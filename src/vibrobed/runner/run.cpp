@@ -229,7 +229,7 @@ DerivedParameters derived_parameters(const RunConfig& c) {
         d.md = MdStepping{.timestep = dt,
                           .timestep_over_contact_time = dt / *tc_min,
                           .steps_per_cycle = std::llround(c.period() / dt),
-                          .skin = c.md.skin > 0.0 ? c.md.skin : 0.5 * s.particles.diameter};
+                          .skin = c.md.skin > 0.0 ? c.md.skin : md_automatic_skin(s.dim, s.particles.diameter)};
     }
     return d;
 }
