@@ -1,14 +1,20 @@
 // `vibrobed study 3d --quick`: runs the 3D series (ED over the plate speed and over N in a
-// fixed box, one MD check), fits the exponents, draws PNG and SVG; a second call resumes
-// from the store without rerunning anything. Bad study names are input errors.
+// fixed box, one MD check), fits the exponents, draws PNG and SVG; stopped by SIGTERM it
+// exits 128 + 15 with its runs in flight checkpointed, and the next call resumes them; a
+// call after a complete one reruns nothing. Bad study names are input errors.
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <string>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -30,7 +36,49 @@ TEST(StudyQuick, FitsTheThreeDimensionalExponentsAndDrawsTheFigure) {
     const fs::path dir =
         fs::temp_directory_path() / ("vibrobed_study3d_" + std::to_string(getpid()));
     fs::remove_all(dir);
-    ASSERT_EQ(run("study 3d --quick --quiet --out " + dir.string()), 0);
+    const std::string command = "study 3d --quick --quiet --out " + dir.string();
+    // Stopped by SIGTERM as soon as a run is in flight (its directory, no summary yet): exit
+    // 128 + SIGTERM, no results yet, and the runs in flight saved checkpoints; the call
+    // after it resumes them and completes.
+    auto unfinished = [&](const char* file) {
+        std::set<std::string> ids;
+        std::error_code ec;
+        if (fs::is_directory(dir / "runs", ec))
+            for (const auto& e : fs::directory_iterator(dir / "runs", ec))
+                if (!fs::exists(e.path() / "summary.json", ec) && (!file || fs::exists(e.path() / file, ec)))
+                    ids.insert(e.path().filename().string());
+        return ids;
+    };
+    std::set<std::string> in_flight;
+    {
+        const std::string line = "exec " + std::string(VIBROBED_CLI) + " " + command + " >/dev/null 2>&1";
+        const pid_t pid = fork();
+        ASSERT_GE(pid, 0);
+        if (pid == 0) {
+            execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+            _exit(127);
+        }
+        bool ended = false;
+        for (int k = 0; k < 60000 && unfinished(nullptr).empty() && !ended; ++k) {
+            int raw = 0;
+            ended = waitpid(pid, &raw, WNOHANG) == pid;
+            if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        ASSERT_FALSE(ended) << "the study ended before a run was seen in flight";
+        kill(pid, SIGTERM);
+        int raw = 0;
+        ASSERT_EQ(waitpid(pid, &raw, 0), pid);
+        ASSERT_TRUE(WIFEXITED(raw));
+        EXPECT_EQ(WEXITSTATUS(raw), 128 + SIGTERM);
+        EXPECT_FALSE(fs::exists(dir / "study3d-results.json"));
+        in_flight = unfinished("checkpoint");
+        EXPECT_FALSE(in_flight.empty()) << "no run saved a checkpoint when stopped";
+    }
+    ASSERT_EQ(run(command), 0);
+    for (const auto& id : in_flight) { // resumed and finished, their checkpoints gone
+        EXPECT_TRUE(fs::exists(dir / "runs" / id / "summary.json")) << id;
+        EXPECT_FALSE(fs::exists(dir / "runs" / id / "checkpoint")) << id;
+    }
     EXPECT_TRUE(fs::exists(dir / "study3d.png"));
     EXPECT_TRUE(fs::exists(dir / "study3d.svg"));
     const auto r = results(dir);
@@ -79,7 +127,7 @@ TEST(StudyQuick, FitsTheThreeDimensionalExponentsAndDrawsTheFigure) {
     };
     const auto before = stamps();
     EXPECT_GE(before.size(), 8u);
-    ASSERT_EQ(run("study 3d --quick --quiet --out " + dir.string()), 0);
+    ASSERT_EQ(run(command), 0);
     EXPECT_EQ(results(dir)["summary"], r["summary"]);
     EXPECT_EQ(stamps(), before);
     fs::remove_all(dir);

@@ -4,7 +4,6 @@
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/run_directory.hpp"
 #include "vibrobed/analysis/series_sweeps.hpp"
-#include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
@@ -18,7 +17,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
-#include <map>
 #include <optional>
 
 namespace vibrobed {

@@ -3,7 +3,6 @@
 #include "vibrobed/analysis/fit.hpp"
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/series_sweeps.hpp"
-#include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
@@ -15,7 +14,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
-#include <map>
 #include <numbers>
 #include <optional>
 
