@@ -4,11 +4,11 @@
 # -O1, the test code and the output and orchestration code at -O0, one precompiled header
 # for the tests; linked by lld without PIE) built in ./build-asan: the vibrobed CLI, the
 # tests and the fuzzers. Then runs the unit, property, cli and regression labels under the
-# sanitizers, except five end-to-end tests that run dozens of whole simulations (kill -9 of
-# sweeps at random moments, a killed sweep resumed, every example scenario, the cluster path,
-# results saved elsewhere after a failed write): under ASan they take 20-150 s each, the
-# ordinary build runs them, and the code they drive is also run by the shorter cli tests
-# here (the SIGTERM of a sweep and the sbatch script are run: 10 s each). The
+# sanitizers, except three end-to-end tests that run dozens of whole simulations (kill -9 of
+# sweeps at random moments, every example scenario, results saved elsewhere after a failed
+# write): under ASan they take 40-150 s each, the ordinary build runs them, and the code
+# they drive is also run by the shorter cli tests here (a killed sweep resumed, the cluster
+# path, the SIGTERM of a sweep and the sbatch script are run: 10-30 s each). The
 # validation label is left out (its long physics runs take hours under ASan). Any
 # sanitizer report fails the test that triggered it. Prints the time of each stage
 # (docs/reliability.md gives the figures).
@@ -17,8 +17,6 @@ cd "$(dirname "$0")/.."
 jobs="${VIBROBED_JOBS:-$(nproc)}"
 slow='^(SweepDurability\.KillNineAtRandomMomentsLosesNoFinishedRunAndDuplicatesNone'
 slow+='|InitialStateCli\.ResultsThatCannotBeWrittenAreSavedElsewhere'
-slow+='|SweepCli\.KilledSweepResumesWithEveryPointOnceAndNoFinishedRunRepeated'
-slow+='|SweepCli\.ShardsThroughTheClusterPathCollectToTheSameStoreAsTheLocalPool'
 slow+='|Cli\.EveryExampleScenarioRunsBriefly)$'
 start=$(date +%s)
 cmake --preset asan-ubsan >/dev/null
