@@ -51,15 +51,6 @@ function(vibrobed_test_target name)
   endif()
 endfunction()
 
-# vibrobed_test_warnings(NAME): the project's warning set on a test, without -Wpedantic,
-# which changes the predefined macros and so could not use the shared precompiled header.
-function(vibrobed_test_warnings name)
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
-  if(VIBROBED_WERROR)
-    target_compile_options(${name} PRIVATE -Werror)
-  endif()
-endfunction()
-
 # vibrobed_test(NAME LABEL SOURCES...): one GoogleTest executable, registered with ctest
 # under the label (unit | property | validation | regression | cli). Listed explicitly.
 # VIBROBED_BUILD_VALIDATION_TESTS=OFF leaves out the validation label (long physics runs;

@@ -6,6 +6,6 @@ foreach(name test_ed_kinematics test_ed_plate_root test_ed_event_queue test_ed_e
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE vibrobed_ed)
   vibrobed_test_target(${name})
-  vibrobed_test_warnings(${name})
+  vibrobed_warnings(${name} NO_PEDANTIC)
   gtest_discover_tests(${name} PROPERTIES LABELS "unit")
 endforeach()

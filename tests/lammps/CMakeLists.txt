@@ -12,7 +12,7 @@ if(VIBROBED_LMP AND VIBROBED_MPIRUN AND VIBROBED_BUILD_VALIDATION_TESTS)
   target_link_libraries(test_lammps_vs_md PRIVATE vibrobed)
   vibrobed_test_target(test_lammps_vs_md)
   add_dependencies(test_lammps_vs_md vibrobed_cli)
-  vibrobed_test_warnings(test_lammps_vs_md)
+  vibrobed_warnings(test_lammps_vs_md NO_PEDANTIC)
   gtest_discover_tests(test_lammps_vs_md PROPERTIES LABELS "lammps;validation" TIMEOUT 900
                        DISCOVERY_TIMEOUT 60)
 else()
