@@ -5,6 +5,9 @@
 #
 #   bench/compare_builds.sh [-n REPS] [-s SCENARIO] [--set KEY=VALUE]... BIN_A BIN_B [BIN_C ...]
 #
+# A build may carry arguments of its own after a colon, for options an older build does not
+# know: build/apps/vibrobed/vibrobed:--threads=1 (several: comma-separated).
+#
 # Defaults: 7 repetitions, bench/scenarios/paper_bed_short.toml. --set is passed to every
 # build (e.g. --set contact.friction=0.5, --set engine=ed). Example, the build before a change
 # against the build after it:
@@ -22,13 +25,13 @@ while (($#)); do
     -n) reps=$2; shift 2 ;;
     -s) scenario=$2; shift 2 ;;
     --set) sets+=(--set "$2"); shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) bins+=("$1"); shift ;;
   esac
 done
 if ((${#bins[@]} < 2)); then echo "compare_builds.sh: give at least two vibrobed binaries" >&2; exit 2; fi
 for b in "${bins[@]}"; do
-  [[ -x "$b" ]] || { echo "compare_builds.sh: $b: not an executable" >&2; exit 2; }
+  [[ -x "${b%%:*}" ]] || { echo "compare_builds.sh: ${b%%:*}: not an executable" >&2; exit 2; }
 done
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -36,9 +39,13 @@ declare -A best
 for ((k = 1; k <= reps; ++k)); do
   for b in "${bins[@]}"; do
     rm -rf "$tmp/out"
+    own=()
+    [[ "$b" == *:* ]] && IFS=, read -r -a own <<< "${b#*:}"
     TIMEFORMAT=%U
-    { time "$b" run "$scenario" "${sets[@]}" --out "$tmp/out" --quiet > /dev/null 2> "$tmp/err" \
-        || { cat "$tmp/err" >&2; exit 1; }; } 2> "$tmp/t"
+    if ! { time "${b%%:*}" run "$scenario" "${sets[@]}" "${own[@]}" --out "$tmp/out" --quiet \
+             > /dev/null 2> "$tmp/err"; } 2> "$tmp/t"; then
+      echo "compare_builds.sh: ${b%%:*} failed:" >&2; cat "$tmp/err" >&2; exit 1
+    fi
     t=$(tail -n 1 "$tmp/t")
     if [[ -z "${best[$b]:-}" ]] || awk -v a="$t" -v b="${best[$b]}" 'BEGIN{exit !(a < b)}'; then
       best[$b]=$t
