@@ -1,13 +1,17 @@
 // The MD engine's curved cylinder wall (md/cylinder_wall.hpp in MdEngine's wall loop): the
 // force of a bead pressed into the wall points to the axis with the wall spring's magnitude
 // and stores K_w delta^2/2; a radial impact rebounds with eps_w; an elastic bead keeps its
-// energy and its angular momentum about the axis; the extents of a 3D box are per axis.
+// energy and its angular momentum about the axis; the extents of a 3D box are per axis; a
+// bead that starts far from every face (so that the wall tests skip it at first) still
+// meets each face it flies to.
 #include "vibrobed/md/md_engine.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 namespace vibrobed {
 namespace {
@@ -137,6 +141,56 @@ TEST(MdBox3D, WallsSitAtTheWidthAlongXAndTheDepthAlongY) {
     EXPECT_EQ(a[3], 0.0);
     EXPECT_LT(a[4], 0.0);                            // bead 1 pushed back from y = D
     EXPECT_NEAR(a[0], a[4], 1e-12 * std::abs(a[0])); // the same overlap, the same force
+}
+
+TEST(MdBox, ABeadStartingFarFromEveryFaceMeetsEachOneItFliesTo) {
+    // Elastic walls, lid and resting plate, no gravity: a bead launched from the middle of a
+    // 2D box 20 d0 x 20 d0 and of a 3D box 20 x 16 x 20 d0 keeps its speed and stays inside
+    // (by less than its largest overlap) through many reflections, on every face. The wall
+    // tests skip beads more than a skin from every face at the last neighbour-list build,
+    // so a missed list update would let the bead leave the box.
+    auto check = [](auto dim_tag, const auto& v0) {
+        constexpr int Dim = decltype(dim_tag)::value;
+        Scenario s;
+        s.dim = Dim;
+        s.particles.count = 1;
+        s.particles.diameter = kD0;
+        s.box.width = 20 * kD0;
+        if constexpr (Dim == 3) s.box.depth = 16 * kD0;
+        s.box.top = TopBoundary::wall;
+        s.box.height = 20 * kD0;
+        s.gravity = 0.0;
+        s.contact = ContactSpec::linear(0.9, 1.0, 5e-5);
+        ParticleState<Dim> st;
+        Vec<Dim> r{};
+        for (int k = 0; k < Dim; ++k) r[k] = 8 * kD0 + 0.7 * kD0 * k;
+        st.position = {r};
+        st.velocity = {v0};
+        st.diameter = {kD0};
+        st.mass = {7850.0 * std::numbers::pi * kD0 * kD0 * kD0 / 6.0};
+        MdEngine<Dim> e(s, steps_of(5e-5 / 50), st);
+        const double speed = norm(v0);
+        double worst_out = 0.0, worst_speed = 0.0;
+        for (int k = 1; k <= 400; ++k) {
+            e.advance_to(k * 5e-4);
+            const auto sn = e.snapshot();
+            for (int c = 0; c < Dim; ++c) {
+                const double hi = c == Dim - 1 ? s.box.height : s.box.extent(c);
+                const double x = sn.position[0][c];
+                worst_out = std::max({worst_out, 0.5 * kD0 - x, x - (hi - 0.5 * kD0)});
+            }
+            if (sn.elastic_energy == 0.0)
+                worst_speed = std::max(worst_speed, std::abs(norm(sn.velocity[0]) - speed) / speed);
+        }
+        // 0.2 s at about 0.8 m/s: 160 mm of flight, about 8 reflections per axis.
+        const auto hits = e.stats().collisions;
+        EXPECT_GE(hits.wall, static_cast<std::uint64_t>(Dim == 3 ? 10 : 5)) << Dim;
+        EXPECT_GE(hits.plate, 3u) << Dim;
+        EXPECT_LT(worst_out, 0.02 * kD0) << Dim; // the largest overlap at 0.8 m/s is 0.7% d0
+        EXPECT_LT(worst_speed, 1e-3) << Dim; // Gear-5 at t_c/50: about 1e-5 per reflection
+    };
+    check(std::integral_constant<int, 2>{}, Vec<2>{{0.37, 0.71}});
+    check(std::integral_constant<int, 3>{}, Vec<3>{{0.37, -0.29, 0.63}});
 }
 
 } // namespace

@@ -425,6 +425,7 @@ template <int Dim> void MdEngine<Dim>::make_partition() {
             pt.pair_row[q] = static_cast<std::uint32_t>(i);
     if (ranges == 1) {
         slots_.clear();
+        make_wall_list();
         return;
     }
     const std::uint32_t* const start = st.pair_start.data();
@@ -508,6 +509,50 @@ template <int Dim> void MdEngine<Dim>::make_partition() {
         }
     slots_.resize(pt.slots);
     deferred_walls_.resize(nd);
+    make_wall_list();
+}
+
+template <int Dim> void MdEngine<Dim>::make_wall_list() {
+    const auto& p = params_;
+    const MdState<Dim>& st = state_;
+    const auto& box = p.scenario.box;
+    Partition& pt = part_;
+    const std::size_t n = p.n;
+    const std::size_t blocks = std::max<std::size_t>(1, (n + md_energy_block - 1) / md_energy_block);
+    const bool cylinder = Dim == 3 && box.cylinder();
+    const bool walls = !box.periodic_sides() && !cylinder;
+    const bool plate = box.has_plate(), lid = box.has_lid();
+    // Until the next rebuild no coordinate moves more than the rebuild threshold from its
+    // reference (Verlet: by one step more), the distance to a flat face not more than that,
+    // the distance to the cylinder's axis not more than sqrt(Dim - 1) times that: the skin,
+    // 2 sqrt(Dim) times the threshold, is a margin to spare.
+    const double margin = p.skin;
+    const double stroke = std::abs(p.scenario.drive.amplitude);
+    const double* const x = st.reference.data();
+    pt.wall_start.assign(blocks + 1, 0);
+    pt.wall_beads.clear();
+    for (std::size_t b = 0; b < blocks; ++b) {
+        const std::size_t e = std::min(n, (b + 1) * md_energy_block);
+        for (std::size_t i = b * md_energy_block; i < e; ++i) {
+            const double reach = beads_.radius[i] + margin;
+            bool near = pt.deferred[i] != kNone;
+            if (walls)
+                for (int k = 0; k < Dim - 1; ++k) {
+                    const double xk = x[i * Dim + k];
+                    near = near || xk < reach || xk > box.extent(k) - reach;
+                }
+            if constexpr (Dim == 3)
+                if (cylinder) {
+                    const double dx = x[i * 3] - box.axis(), dy = x[i * 3 + 1] - box.axis();
+                    const double inner = box.radius - reach;
+                    near = near || inner <= 0.0 || dx * dx + dy * dy > inner * inner;
+                }
+            const double z = x[i * Dim + Dim - 1];
+            near = near || (plate && z < stroke + reach) || (lid && z > box.height - reach);
+            if (near) pt.wall_beads.push_back(static_cast<std::uint32_t>(i));
+        }
+        pt.wall_start[b + 1] = static_cast<std::uint32_t>(pt.wall_beads.size());
+    }
 }
 
 namespace {
@@ -595,6 +640,7 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
     const std::uint32_t* const deferred = pt.deferred.data();
     const std::uint32_t* const row_slot = pt.row_slot.data();
     const std::uint32_t* const pair_row = pt.pair_row.data();
+    const std::uint32_t* const wall_beads = pt.wall_beads.data();
     const ContactCoefficients pair_coefficients = p.contact.pair;
     const auto plate_bit = static_cast<std::uint8_t>(1u << (2 * (Dim - 1)));
     const auto& box = p.scenario.box;
@@ -707,9 +753,13 @@ void MdEngine<Dim>::sweep_range(const Law& law, const Motion& m, std::size_t t,
             }
         }
         // Walls, lid and plate: partners of infinite mass, the same law with the bead's own
-        // wall coefficients (wall_contact below). The tests here are the whole cost for beads
-        // that touch nothing.
-        for (std::size_t i = b; i < e; ++i) {
+        // wall coefficients (wall_contact below), tested only for the block's beads that can
+        // reach one before the next rebuild (Partition::wall_beads); the others have no wall
+        // contact, and their flags stay 0.
+        const std::uint32_t* const wall_end = wall_beads + pt.wall_start[b / md_energy_block + 1];
+        for (const std::uint32_t* w = wall_beads + pt.wall_start[b / md_energy_block]; w < wall_end;
+             ++w) {
+            const std::size_t i = *w;
             WallSink sink{a + i * Dim, torque ? alpha + i * S : nullptr, nullptr};
             if constexpr (Split)
                 if (deferred[i] != kNone) {

@@ -241,6 +241,11 @@ template <int Dim> class MdEngine {
         /// Per pair of the neighbour list: its row (the bead i of pair (i, j)), so that the
         /// sweep's pair loop reads it instead of finding the row with a data-dependent branch.
         std::vector<std::uint32_t> pair_row;
+        /// Per block: the beads that can touch a side wall, the cylinder wall, the lid or the
+        /// plate before the next rebuild (within the skin of one at the rebuild's reference
+        /// positions; the plate anywhere in its stroke), and every deferred bead, in bead
+        /// order: wall_beads[wall_start[b] .. wall_start[b + 1]). The others are not tested.
+        std::vector<std::uint32_t> wall_start, wall_beads;
     };
     /// What one range's sweep adds up (order-free: maxima and counts).
     struct alignas(64) RangeResult {
@@ -297,6 +302,8 @@ template <int Dim> class MdEngine {
     void reorder();
     /// Splits the beads among threads for the current list.
     void make_partition();
+    /// The wall candidates of every block (Partition::wall_beads).
+    void make_wall_list();
     /// Per-bead constants in storage order from params_ and state_.order.
     void make_beads();
     /// Plate height and velocity at step index k.
