@@ -522,13 +522,16 @@ template <int Dim> void MdEngine<Dim>::make_wall_list() {
     const bool cylinder = Dim == 3 && box.cylinder();
     const bool walls = !box.periodic_sides() && !cylinder;
     const bool plate = box.has_plate(), lid = box.has_lid();
-    // Until the next rebuild no coordinate moves more than the rebuild threshold from its
-    // reference (Verlet: by one step more), the distance to a flat face not more than that,
-    // the distance to the cylinder's axis not more than sqrt(Dim - 1) times that: the skin,
-    // 2 sqrt(Dim) times the threshold, is a margin to spare.
+    // From the current positions. Until the next list build every coordinate stays within
+    // the rebuild threshold skin/(2 sqrt(Dim)) of its reference (Verlet: by one step more),
+    // so it moves by at most skin/sqrt(Dim) from where it is now, the distance from the
+    // cylinder's axis by at most sqrt(2) times that: a margin of the skin is enough. The
+    // plate is taken where it is now, with half a skin more; step_with makes the list anew
+    // once the plate has moved half a skin from there.
     const double margin = p.skin;
-    const double stroke = std::abs(p.scenario.drive.amplitude);
-    const double* const x = st.reference.data();
+    const double zp = plate ? p.scenario.drive.position(time()) : 0.0;
+    pt.wall_plate = zp;
+    const double* const x = st.r[0].data();
     pt.wall_start.assign(blocks + 1, 0);
     pt.wall_beads.clear();
     for (std::size_t b = 0; b < blocks; ++b) {
@@ -548,7 +551,8 @@ template <int Dim> void MdEngine<Dim>::make_wall_list() {
                     near = near || inner <= 0.0 || dx * dx + dy * dy > inner * inner;
                 }
             const double z = x[i * Dim + Dim - 1];
-            near = near || (plate && z < stroke + reach) || (lid && z > box.height - reach);
+            near = near || (plate && z - zp < reach + 0.5 * margin) ||
+                   (lid && z > box.height - reach);
             if (near) pt.wall_beads.push_back(static_cast<std::uint32_t>(i));
         }
         pt.wall_start[b + 1] = static_cast<std::uint32_t>(pt.wall_beads.size());
@@ -1041,7 +1045,10 @@ void MdEngine<Dim>::step_with(const Law& law) {
         max_disp = force_pass<Finish::verlet>(law, m);
     }
     ++st.step;
-    if (max_disp > p.rebuild_threshold) build_neighbours();
+    if (max_disp > p.rebuild_threshold)
+        build_neighbours();
+    else if (std::abs(zp - part_.wall_plate) > 0.5 * p.skin)
+        make_wall_list(); // the plate has moved half a skin since the wall list was made
 }
 
 template <int Dim> void MdEngine<Dim>::advance_to(double t) {

@@ -242,10 +242,13 @@ template <int Dim> class MdEngine {
         /// sweep's pair loop reads it instead of finding the row with a data-dependent branch.
         std::vector<std::uint32_t> pair_row;
         /// Per block: the beads that can touch a side wall, the cylinder wall, the lid or the
-        /// plate before the next rebuild (within the skin of one at the rebuild's reference
-        /// positions; the plate anywhere in its stroke), and every deferred bead, in bead
-        /// order: wall_beads[wall_start[b] .. wall_start[b + 1]). The others are not tested.
+        /// plate before the list is next made (within the skin of a face when it was made,
+        /// 1.5 skins of the plate), and every deferred bead, in bead order:
+        /// wall_beads[wall_start[b] .. wall_start[b + 1]). The others are not tested. Made
+        /// at every neighbour-list build and whenever the plate has moved half a skin.
         std::vector<std::uint32_t> wall_start, wall_beads;
+        /// The plate's height when the wall list was made [m].
+        double wall_plate = 0.0;
     };
     /// What one range's sweep adds up (order-free: maxima and counts).
     struct alignas(64) RangeResult {
