@@ -67,6 +67,9 @@ template <int Dim> struct MdParams {
     PeriodicDomain<Dim> domain;
     double skin = 0.0;              ///< Verlet skin [m]
     double rebuild_threshold = 0.0; ///< skin / (2 sqrt(Dim)) [m], per coordinate
+    /// Bound on the change of a bead's distance to a wall face per unit change of each of its
+    /// coordinates: 1 for flat faces, sqrt(2) for the cylinder's curved wall.
+    double wall_drift_factor = 1.0;
     double rot_sin = 0.0, rot_cos = 1.0; ///< sin, cos of omega dt (plate recurrence)
     /// Spins change (the law has torques); otherwise they keep their initial values.
     bool integrate_spin = false;
@@ -242,8 +245,9 @@ template <int Dim> class MdEngine {
         /// sweep's pair loop reads it instead of finding the row with a data-dependent branch.
         std::vector<std::uint32_t> pair_row;
         /// Per block: the beads that can touch a side wall, the cylinder wall, the lid or the
-        /// plate before the list is next made (within the skin of a face when it was made,
-        /// 1.5 skins of the plate), and every deferred bead, in bead order:
+        /// plate before the list is next made (within a margin of about a skin of a face when
+        /// it was made, half a skin more from the plate; make_wall_list says how much), and
+        /// every deferred bead, in bead order:
         /// wall_beads[wall_start[b] .. wall_start[b + 1]). The others are not tested. Made
         /// at every neighbour-list build and whenever the plate has moved half a skin.
         std::vector<std::uint32_t> wall_start, wall_beads;
