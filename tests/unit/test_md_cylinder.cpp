@@ -186,7 +186,13 @@ TEST(MdBox, ABeadStartingFarFromEveryFaceMeetsEachOneItFliesTo) {
         const auto hits = e.stats().collisions;
         EXPECT_GE(hits.wall, static_cast<std::uint64_t>(Dim == 3 ? 10 : 5)) << Dim;
         EXPECT_GE(hits.plate, 3u) << Dim;
-        EXPECT_LT(worst_out, 0.02 * kD0) << Dim; // the largest overlap at 0.8 m/s is 0.7% d0
+        // No overlap beyond the elastic maximum x_max = v_n / omega_w of the fastest normal
+        // component (omega_w^2 = K_w / m; about 1.1% d0 here); a face missed by the wall
+        // tests would let the bead out by far more.
+        double vn = 0.0;
+        for (int c = 0; c < Dim; ++c) vn = std::max(vn, std::abs(v0[c]));
+        const double x_max = vn / std::sqrt(e.params().wall[0].stiffness / e.params().mass[0]);
+        EXPECT_LT(worst_out, 1.01 * x_max) << Dim;
         EXPECT_LT(worst_speed, 1e-3) << Dim; // Gear-5 at t_c/50: about 1e-5 per reflection
     };
     check(std::integral_constant<int, 2>{}, Vec<2>{{0.37, 0.71}});
