@@ -109,7 +109,6 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
     shifts_ = image_shifts(p.domain);
     p.skin = options.skin > 0.0 ? options.skin : md_automatic_skin(Dim, scenario.particles.diameter);
     p.rebuild_threshold = 0.5 * p.skin / std::sqrt(static_cast<double>(Dim));
-    p.wall_drift_factor = Dim == 3 && scenario.box.cylinder() ? std::sqrt(2.0) : 1.0;
     const double w = scenario.drive.angular_frequency();
     p.rot_sin = std::sin(w * p.dt);
     p.rot_cos = std::cos(w * p.dt);
@@ -530,7 +529,7 @@ template <int Dim> void MdEngine<Dim>::make_wall_list() {
     // leaves a quarter skin more (at least the skin: 1D, whose drift is the skin, gets
     // 1.25 skins). The plate is taken where it is now, with half a skin more; step_with
     // makes the list anew once the plate has moved half a skin from there.
-    const double drift = 2.0 * p.rebuild_threshold * p.wall_drift_factor;
+    const double drift = 2.0 * p.rebuild_threshold * (cylinder ? std::sqrt(2.0) : 1.0);
     const double margin = std::max(p.skin, drift + 0.25 * p.skin);
     const double zp = plate ? p.scenario.drive.position(time()) : 0.0;
     pt.wall_plate = zp;

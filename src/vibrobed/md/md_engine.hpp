@@ -67,9 +67,6 @@ template <int Dim> struct MdParams {
     PeriodicDomain<Dim> domain;
     double skin = 0.0;              ///< Verlet skin [m]
     double rebuild_threshold = 0.0; ///< skin / (2 sqrt(Dim)) [m], per coordinate
-    /// Bound on the change of a bead's distance to a wall face per unit change of each of its
-    /// coordinates: 1 for flat faces, sqrt(2) for the cylinder's curved wall.
-    double wall_drift_factor = 1.0;
     double rot_sin = 0.0, rot_cos = 1.0; ///< sin, cos of omega dt (plate recurrence)
     /// Spins change (the law has torques); otherwise they keep their initial values.
     bool integrate_spin = false;
