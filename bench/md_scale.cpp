@@ -4,10 +4,15 @@
 // order). Prints one line: dim, N, threads, seconds per particle-step (wall, and CPU time of
 // all threads), steps, and the peak resident memory per bead [bytes] (whole process, an
 // upper bound).
-// Run: build/bench/bench_md_scale --dim 2 --n 100000 --threads 2 [--steps 200] [--reorder 0]
+// Run: build/bench/bench_md_scale --dim 2 --n 100000 --threads 2 [--steps 500] [--reorder 0]
 // (--reorder 0: beads never reordered, for comparison; --shuffle 1: the lattice's beads in
 // a random input order)
 // (bench/md_scaling.sh runs the comparisons of docs/performance.md, alternated).
+// Every N is timed over the same window of the bed's history (by default steps 51-550, i.e.
+// 0.05-0.55 ms: the bed pressed on the plate until it lifts off, where the plate's
+// acceleration 10 g sin(wt) passes g, at 0.4 ms), so that costs at different N compare the
+// same physical state. The cost per step depends on it (compressed contacts, beads on the
+// plate): later in the flight (--steps 2000) it is about half as large at N = 1e4.
 #include "vibrobed/md/md_engine.hpp"
 
 #include <chrono>
@@ -110,8 +115,8 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    // About 2e7 particle-steps by default (a few seconds), at least 20 steps.
-    if (steps == 0) steps = std::max<std::size_t>(20, 20000000 / std::max<std::size_t>(1, n));
+    // The same window at every N (see the head of this file).
+    if (steps == 0) steps = 500;
     if (dim == 2) return run<2>(n, threads, steps, reorder, shuffled);
     if (dim == 3) return run<3>(n, threads, steps, reorder, shuffled);
     std::fprintf(stderr, "--dim must be 2 or 3\n");
