@@ -68,10 +68,11 @@ nlohmann::json untimed_summary(const fs::path& p) {
     return j;
 }
 
-/// Starts the CLI with args, stdout and stderr to LOG.
-pid_t start(const std::vector<std::string>& args, const fs::path& log) {
+/// Starts the CLI with args, stdout and stderr to LOG, in the directory cwd if given.
+pid_t start(const std::vector<std::string>& args, const fs::path& log, const fs::path& cwd = {}) {
     const pid_t pid = fork();
     if (pid == 0) {
+        if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(126);
         const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         dup2(fd, 1);
         dup2(fd, 2);
@@ -93,8 +94,8 @@ int wait_status(pid_t pid) {
     return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
-int run_cli(const std::vector<std::string>& args, const fs::path& log) {
-    return wait_status(start(args, log));
+int run_cli(const std::vector<std::string>& args, const fs::path& log, const fs::path& cwd = {}) {
+    return wait_status(start(args, log, cwd));
 }
 
 /// Waits until the checkpoint at path has measured at least `cycles` cycles (the run is
@@ -183,6 +184,45 @@ class ResumeCli : public ::testing::Test {
 TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunMd) { stop_then_resume("md", SIGTERM); }
 TEST_F(ResumeCli, SigtermThenResumeIsTheUninterruptedRunEd) { stop_then_resume("ed", SIGTERM); }
 TEST_F(ResumeCli, KillNineThenResumeIsTheUninterruptedRun) { stop_then_resume("md", SIGKILL); }
+
+// A run that starts from a state CSV named relative to the directory it runs in resumes
+// from its checkpoint alone: the initial state is in the checkpoint, so the file may have
+// been edited (here: made unreadable as a state) or removed since, and the resumed run is
+// still the uninterrupted one, summary.json (with the file's digest) included.
+TEST_F(ResumeCli, ARunFromAStateCsvResumesWithoutTheFileAndIgnoresItsLaterEdits) {
+    std::string text = bed("md");
+    const auto first = write("first.toml", text);
+    ASSERT_EQ(run_cli({"run", first.string(), "--out", (dir_ / "first").string(), "--set",
+                       "run.measure_cycles=2", "--quiet"},
+                      dir_ / "first.log"),
+              0)
+        << log(dir_ / "first.log");
+    fs::copy_file(dir_ / "first" / "final.csv", dir_ / "start.csv");
+    text.replace(text.find("count = 24\n"), 11, "initial = \"start.csv\"\n");
+    write("csv.toml", text);
+    auto cycles = [](int n) { return "run.measure_cycles=" + std::to_string(n); };
+    ASSERT_EQ(run_cli({"run", "csv.toml", "--out", "ref", "--set", cycles(6), "--quiet"},
+                      dir_ / "ref.log", dir_),
+              0)
+        << log(dir_ / "ref.log");
+    ASSERT_EQ(run_cli({"run", "csv.toml", "--out", "cut", "--set", cycles(3), "--quiet"},
+                      dir_ / "cut.log", dir_),
+              0)
+        << log(dir_ / "cut.log");
+    write("start.csv", "x,z\nnot a state\n");
+    ASSERT_EQ(run_cli({"resume", "cut", "--set", cycles(5), "--quiet"}, dir_ / "resume1.log", dir_), 0)
+        << log(dir_ / "resume1.log");
+    fs::remove(dir_ / "start.csv");
+    // From another directory: nothing depends on where the resume runs.
+    ASSERT_EQ(run_cli({"resume", (dir_ / "cut").string(), "--set", cycles(6), "--quiet"},
+                      dir_ / "resume2.log", fs::temp_directory_path()),
+              0)
+        << log(dir_ / "resume2.log");
+    EXPECT_EQ(slurp(dir_ / "cut" / "final.csv"), slurp(dir_ / "ref" / "final.csv"));
+    EXPECT_EQ(slurp(dir_ / "cut" / "timeseries.csv"), slurp(dir_ / "ref" / "timeseries.csv"));
+    EXPECT_EQ(untimed_summary(dir_ / "cut" / "summary.json"),
+              untimed_summary(dir_ / "ref" / "summary.json"));
+}
 
 TEST_F(ResumeCli, DamagedOrForeignCheckpointsAreRefusedAndNothingIsOverwritten) {
     std::string text = bed("ed");

@@ -219,8 +219,9 @@ std::string ScenarioDocument::to_toml() const {
     return out;
 }
 
-RunConfig ScenarioDocument::config(const std::vector<std::string>& overrides) const {
-    return parse_scenario(to_toml(), base_dir_, overrides);
+RunConfig ScenarioDocument::config(const std::vector<std::string>& overrides,
+                                   std::shared_ptr<const StateFile> initial_file) const {
+    return parse_scenario(to_toml(), base_dir_, overrides, std::move(initial_file));
 }
 
 } // namespace vibrobed

@@ -6,6 +6,7 @@
 // and by the Python binding's Scenario.
 #include "vibrobed/io/run_config.hpp"
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -45,8 +46,10 @@ class ScenarioDocument {
     [[nodiscard]] const nlohmann::json& to_json() const { return root_; }
 
     /// Interprets the document (parse_scenario with these overrides, "key=value" in TOML
-    /// value syntax as `--set`). Throws InputError naming key, value and rule.
-    [[nodiscard]] RunConfig config(const std::vector<std::string>& overrides = {}) const;
+    /// value syntax as `--set`). Throws InputError naming key, value and rule. initial_file:
+    /// the state CSV already read, used instead of reading particles.initial (parse_scenario).
+    [[nodiscard]] RunConfig config(const std::vector<std::string>& overrides = {},
+                                   std::shared_ptr<const StateFile> initial_file = nullptr) const;
 
     /// Directory against which relative paths resolve.
     [[nodiscard]] const std::string& base_dir() const { return base_dir_; }

@@ -178,7 +178,8 @@ std::shared_ptr<const StateFile> shared_state_file(const std::string& path, int 
 } // namespace
 
 RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
-                         const std::vector<std::string>& overrides) {
+                         const std::vector<std::string>& overrides,
+                         std::shared_ptr<const StateFile> initial_file) {
     toml::table root;
     try {
         root = toml::parse(text);
@@ -243,7 +244,8 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
             throw InputError::missing("particles.count", "required (number of beads N)");
         if (p.initial == InitialPlacement::file) {
             // N comes from the file; a count, if given, must agree with it.
-            c.initial_file = shared_state_file(p.initial_file, s.dim);
+            c.initial_file = initial_file ? std::move(initial_file)
+                                          : shared_state_file(p.initial_file, s.dim);
             if (r.has("count") && p.count != c.initial_file->beads)
                 throw InputError("particles.count", number_text(p.count),
                                  fmt::format("the file particles.initial = \"{}\" holds {} beads "

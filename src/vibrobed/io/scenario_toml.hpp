@@ -3,6 +3,7 @@
 // resolved configuration back to JSON. The only place that knows the file format.
 #include "vibrobed/io/run_config.hpp"
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -14,8 +15,12 @@ namespace vibrobed {
 /// Parses TOML text. base_dir resolves relative paths (particles.initial CSV files).
 /// overrides are "key.path=value" strings (value in TOML syntax; bare words are strings)
 /// applied before interpretation. Throws InputError naming key, value and rule.
+/// initial_file, if given, is the state CSV that particles.initial names, already read (a
+/// resumed run takes it from its checkpoint, so the file need not exist any more, and an
+/// edited file changes nothing): it is used instead of reading the file.
 RunConfig parse_scenario(std::string_view toml_text, const std::string& base_dir = ".",
-                         const std::vector<std::string>& overrides = {});
+                         const std::vector<std::string>& overrides = {},
+                         std::shared_ptr<const StateFile> initial_file = nullptr);
 
 /// Reads and parses a scenario file.
 RunConfig load_scenario_file(const std::string& path,

@@ -5,6 +5,7 @@
 #include "vibrobed/io/scenario_toml.hpp"
 
 #include <filesystem>
+#include <memory>
 #include <fmt/format.h>
 
 namespace vibrobed {
@@ -32,6 +33,44 @@ nlohmann::json fixed_part(nlohmann::json j) {
     return j;
 }
 
+/// The state CSV a checkpointed run started from, as the run read it: the "init" payload
+/// field (what the engines were built from) with the digest of the file's bytes that the
+/// header keeps. Null when the run did not start from a file, or for a checkpoint written
+/// before the header kept the digest (the file is then read again).
+std::shared_ptr<const StateFile> checkpointed_state_file(const CheckpointFile& f,
+                                                         const std::string& where) {
+    const auto& h = f.header;
+    const auto& sc = h["scenario"];
+    if (!sc.contains("particles") || !sc["particles"].is_object()) return nullptr;
+    const auto initial = sc["particles"].value("initial", std::string());
+    if (initial.empty() || initial == "lattice" || initial == "random") return nullptr;
+    if (!h.contains("inputs") || !h["inputs"].is_object() ||
+        !h["inputs"].contains("particles.initial") || !h["inputs"]["particles.initial"].is_string())
+        return nullptr;
+    const std::string digest = h["inputs"]["particles.initial"].get<std::string>();
+    constexpr std::string_view prefix = "fnv1a64:";
+    if (digest.rfind(prefix, 0) != 0)
+        throw InputError(where + ": not a usable checkpoint (the initial state's digest \"" +
+                         digest + "\" is not fnv1a64:...)");
+    auto file = std::make_shared<StateFile>();
+    file->path = initial;
+    file->digest = digest.substr(prefix.size());
+    const int dim = h.value("dimension", 0);
+    auto take = [&]<int D>() {
+        ParticleState<D> init;
+        checkpoint::Reader r(f.payload, where);
+        r.field("init", init);
+        file->beads = init.size();
+        file->has_spin = !init.spin.empty();
+        file->state = std::move(init);
+    };
+    if (dim == 1) take.template operator()<1>();
+    else if (dim == 2) take.template operator()<2>();
+    else if (dim == 3) take.template operator()<3>();
+    else throw InputError(where + ": not a usable checkpoint (dimension " + std::to_string(dim) + ")");
+    return file;
+}
+
 } // namespace
 
 nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st, double time) {
@@ -41,6 +80,9 @@ nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st,
     h["engine"] = engine_name(c.engine);
     h["dimension"] = c.scenario.dim;
     h["scenario"] = resolved_json(c);
+    // The digest of the state CSV the run started from ({} without one): a resume takes the
+    // initial state from the payload and needs the file no more.
+    h["inputs"] = input_digests(c);
     std::error_code ec;
     const auto cwd = std::filesystem::current_path(ec);
     h["base_dir"] = ec ? std::string(".") : cwd.string();
@@ -86,7 +128,14 @@ RunConfig resume_config(const CheckpointFile& f, const std::vector<std::string>&
     }
     const ScenarioDocument doc =
         ScenarioDocument::from_json(h["scenario"], h.value("base_dir", std::string(".")));
-    RunConfig c = doc.config(overrides);
+    RunConfig c = doc.config(overrides, checkpointed_state_file(f, where));
+    // The state CSV's path as the run spelled it: a relative one was relative to the directory
+    // the run started in (base_dir), against which the parse above resolved it again, so
+    // both name the same file. Keeping the run's spelling keeps summary.json as the
+    // uninterrupted run's.
+    if (c.scenario.particles.initial == InitialPlacement::file &&
+        h["scenario"]["particles"]["initial"].is_string())
+        c.scenario.particles.initial_file = h["scenario"]["particles"]["initial"].get<std::string>();
     if (fixed_part(resolved_json(c)) != fixed_part(h["scenario"]))
         throw InputError(where + ": this build resolves the checkpoint's scenario differently "
                                  "(another version); resume it with the build that wrote it");
