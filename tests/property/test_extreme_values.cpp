@@ -107,12 +107,13 @@ TEST_P(ExtremeValues, InputErrorNamingTheKeyOrFiniteResults) {
                 EXPECT_EQ(profile.find("inf"), std::string::npos);
             } catch (const InputError& e) {
                 const std::string msg = e.what();
-                bool named = (e.key() && *e.key() == key) || msg.find(key) != std::string::npos;
-                // The amplitude is derived from the acceleration, the frequency and g: a bad
-                // amplitude that one of them gives is named as drive.amplitude with its value.
-                if (key == "drive.acceleration" || key == "drive.frequency" || key == "gravity.g")
-                    named = named || (e.key() && *e.key() == "drive.amplitude");
+                // The key the error names is one the scenario gave (the amplitude the
+                // acceleration, frequency and g give is not named for them).
+                const bool named = (e.key() && *e.key() == key) || msg.find(key) != std::string::npos;
                 EXPECT_TRUE(named) << "the error does not name " << key << ": " << msg;
+                if (key != "drive.amplitude")
+                    EXPECT_FALSE(e.key() && *e.key() == "drive.amplitude")
+                        << "the error names drive.amplitude, which the scenario did not give: " << msg;
             } catch (const SimulationError& e) {
                 // The one breakdown allowed: ED finding beads that rest on each other (a
                 // regime hard spheres cannot represent, docs/ed.md), stopped with the advice

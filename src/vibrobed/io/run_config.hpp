@@ -66,6 +66,13 @@ struct RunConfig {
     /// The state CSV of particles.initial, read once when the scenario is parsed (so the
     /// run uses exactly the bytes whose digest is in its run id); null for packings.
     std::shared_ptr<const StateFile> initial_file;
+    /// The drive as the scenario gave it (two of amplitude, frequency, acceleration), so
+    /// that an error about the drive names the keys the user wrote: alpha as given (none:
+    /// the drive was given by amplitude and frequency, or not parsed from a scenario), and
+    /// whether amplitude and frequency were given.
+    std::optional<double> drive_acceleration;
+    bool drive_given_amplitude = true;
+    bool drive_given_frequency = true;
 
     /// Cycle period T [s]: 1/f, or run.cycle_period without a drive frequency.
     [[nodiscard]] double period() const {

@@ -355,6 +355,9 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
         }
         if (alpha && !(s.gravity > 0.0))
             throw InputError("drive.acceleration", number_text(*alpha), "needs gravity.g > 0");
+        c.drive_given_amplitude = A.has_value();
+        c.drive_given_frequency = f.has_value();
+        c.drive_acceleration = alpha;
         if (A && f) s.drive = {*A, *f};
         else if (f && alpha) {
             const double w = 2.0 * std::numbers::pi * *f;

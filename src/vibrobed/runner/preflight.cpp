@@ -36,6 +36,7 @@ std::string value_of(const RunConfig& c, const std::string& key) {
     if (key == "box.height") return num(s.box.height);
     if (key == "gravity.g") return num(s.gravity);
     if (key == "drive.amplitude") return num(s.drive.amplitude);
+    if (key == "drive.acceleration" && c.drive_acceleration) return num(*c.drive_acceleration);
     if (key == "drive.frequency") return num(s.drive.frequency);
     if (key == "contact.contact_time") return num(s.contact.contact_time);
     if (key == "md.timestep") return num(c.md.timestep);
@@ -99,6 +100,18 @@ const Candidate& farthest(const std::vector<Candidate>& v) {
     for (const auto& c : v)
         if (far(c) > far(*w)) w = &c;
     return *w;
+}
+
+/// The given key that a quantity growing with the plate's amplitude is named by:
+/// drive.amplitude when the scenario gave it; otherwise (A0 = alpha g / omega^2 from the
+/// acceleration and the frequency) whichever of drive.acceleration, gravity.g and
+/// drive.frequency is farthest from an ordinary value.
+std::string amplitude_key(const RunConfig& c) {
+    if (!c.drive_acceleration || c.drive_given_amplitude) return "drive.amplitude";
+    return farthest({{"drive.acceleration", *c.drive_acceleration, 5.0},
+                     {"gravity.g", c.scenario.gravity, 9.81},
+                     {"drive.frequency", c.scenario.drive.frequency, 50.0}})
+        .key;
 }
 std::string listing(const std::vector<Candidate>& v) {
     std::string s;
@@ -206,10 +219,17 @@ void check_md(const RunConfig& c, double speed_bound) {
         const double v = s.drive.max_speed();
         const double x = wall_overlap(model, m0, r0, v);
         if (!(x < half_d)) {
-            const std::vector<Candidate> keys = {{"drive.amplitude", s.drive.amplitude, 1e-3},
-                                                 {"drive.frequency", s.drive.frequency, 50.0},
-                                                 {kkey, kkey == "contact.contact_time" ? tc : *s.contact.youngs_modulus,
-                                                  kkey == "contact.contact_time" ? 1e-4 : 1e11}};
+            // The drive keys the scenario gave (amplitude and frequency unless it said).
+            std::vector<Candidate> keys;
+            const bool by_alpha = c.drive_acceleration.has_value();
+            if (!by_alpha || c.drive_given_amplitude)
+                keys.push_back({"drive.amplitude", s.drive.amplitude, 1e-3});
+            if (!by_alpha || c.drive_given_frequency)
+                keys.push_back({"drive.frequency", s.drive.frequency, 50.0});
+            if (by_alpha)
+                keys.push_back({"drive.acceleration", *c.drive_acceleration, 5.0});
+            keys.push_back({kkey, kkey == "contact.contact_time" ? tc : *s.contact.youngs_modulus,
+                            kkey == "contact.contact_time" ? 1e-4 : 1e11});
             const auto& f = farthest(keys);
             throw InputError(f.key, num(f.value),
                              fmt::format("{} give a plate speed A0 omega = {} m/s that presses a "
@@ -406,8 +426,10 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work, double s
             c.ed.resting_speed > 0.0
                 ? c.ed.resting_speed
                 : std::max(0.5 * g_ref * s.contact.contact_time, 1e-5 * std::sqrt(g_ref * a));
+        // The plate speed A0 omega under the key the scenario gave its amplitude by.
+        const std::string plate_key = amplitude_key(c);
         const std::vector<Candidate> speeds = {
-            {"drive.amplitude", s.drive.max_speed(), 0.0},
+            {plate_key, s.drive.max_speed(), 0.0},
             {"particles.initial_speed", initial_speed_scale(c), 0.0},
             // (automatic: 0.5 g t_c, so the contact time is what the user set)
             {c.ed.resting_speed > 0.0 ? "ed.resting_speed" : "contact.contact_time", v_rest, 0.0},
@@ -423,7 +445,7 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work, double s
                                                                          : "run.measure_cycles"},
                           {"events per bead per cycle", per_cycle + S,
                            S > per_cycle ? "run.samples_per_cycle"
-                           : fastest->key == "drive.amplitude" && !(s.drive.frequency > 0.0)
+                           : fastest->key == plate_key && !(s.drive.frequency > 0.0)
                                ? "run.cycle_period"
                                : fastest->key}};
         e.work = N * (cycles * per_cycle + measure * S);
