@@ -160,7 +160,7 @@ void BM_EdEventQueuePopReschedule(benchmark::State& state) {
     }
     state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_EdEventQueuePopReschedule)->Arg(50)->Arg(1000)->Arg(10000);
+BENCHMARK(BM_EdEventQueuePopReschedule)->Arg(50)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000);
 
 } // namespace
 
