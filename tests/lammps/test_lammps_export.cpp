@@ -16,6 +16,7 @@
 #include <regex>
 #include <sstream>
 #include <filesystem>
+#include <fstream>
 #include <unistd.h>
 
 namespace vibrobed {
@@ -234,6 +235,39 @@ measure_cycles = 10
     } catch (const InputError& e) {
         EXPECT_EQ(std::string(e.what()).rfind("particles.polydispersity = 0.2: ", 0), 0u) << e.what();
     }
+}
+
+// A bed that starts from a state CSV is exported with the file's beads (positions,
+// velocities, diameters), not refused or rebuilt as a packing.
+TEST(LammpsExport, AStateCsvStartIsExportedWithItsBeads) {
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("vibrobed_lammps_csv_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    const auto csv = dir / "start.csv";
+    {
+        std::ofstream out(csv);
+        out << "x,z,vx,vz,diameter\n"
+               "0.002,0.0005,0.25,-0.5,0.001\n"
+               "0.004,0.0005,0,0,0.001\n"
+               "0.003,0.00137,0,0,0.001\n";
+    }
+    std::string text = kPaperBed;
+    text.replace(text.find("count = 50"), 10, "initial = \"" + csv.string() + "\"");
+    const LammpsDeck deck = make_lammps_deck(parse_scenario(text, dir.string()));
+    std::filesystem::remove_all(dir);
+    EXPECT_EQ(deck.plan.beads, 3);
+    // atom_style sphere: id type diameter density x y z; then the Velocities section.
+    const auto atom = numbers_after(deck.data, "1 1 ");
+    ASSERT_GE(atom.size(), 5u);
+    EXPECT_EQ(atom[0], 0.001);
+    EXPECT_EQ(atom[2], 0.002);
+    EXPECT_EQ(atom[3], 0.0005);
+    const auto third = numbers_after(deck.data, "3 1 ");
+    ASSERT_GE(third.size(), 5u);
+    EXPECT_EQ(third[2], 0.003);
+    EXPECT_EQ(third[3], 0.00137);
+    const auto vel = deck.data.substr(deck.data.find("Velocities"));
+    EXPECT_NE(vel.find("1 0.25 -0.5 0"), std::string::npos) << vel.substr(0, 200);
 }
 
 TEST(LammpsExport, PlanPutsEverySampleOnAStepAndThePlateInPhase) {

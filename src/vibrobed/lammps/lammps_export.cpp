@@ -43,14 +43,15 @@ struct Beads {
     double max_speed = 0.0;   ///< [m/s]
 };
 
-/// The initial state of vibrobed's MD engine in LAMMPS's frame: 2D (x, z) -> (x, y); 1D
+/// The initial state of vibrobed's MD engine (the packing, or the state CSV the scenario
+/// names) in LAMMPS's frame: 2D (x, z) -> (x, y); 1D
 /// z -> y at x = 0; 3D (x, y, z) with x, y shifted by -offset. 2D spin (counter-clockwise in
 /// the x-z plane with x right, z up) is LAMMPS's omega_z (counter-clockwise in x-y).
-Beads initial_beads(const Scenario& s, double offset) {
+Beads initial_beads(const RunConfig& c, double offset) {
     Beads b;
-    with_dimension(s.dim, [&](auto dc) {
+    with_dimension(c.scenario.dim, [&](auto dc) {
         constexpr int Dim = decltype(dc)::value;
-        const ParticleState<Dim> st = build_initial_state<Dim>(s);
+        const ParticleState<Dim> st = run_initial_state<Dim>(c);
         const std::size_t n = st.size();
         for (std::size_t i = 0; i < n; ++i) {
             std::array<double, 3> r{}, v{}, w{};
@@ -334,7 +335,7 @@ std::vector<InputError> lammps_problems(const RunConfig& config) {
     // contact_time) is proportional to the bead's mass.
     const bool per_bead_walls = !hertz || !cs.youngs_modulus;
     if (per_bead_walls && has_walls(s)) {
-        const Beads b = initial_beads(s, 0.0);
+        const Beads b = initial_beads(config, 0.0);
         if (distinct(b.mass).size() > 1)
             out.emplace_back(polydispersity_key(s), polydispersity_value(s),
                              hertz ? "LAMMPS's fix wall/gran has one stiffness, and vibrobed's "
@@ -384,7 +385,7 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     p.dim = dim;
     p.lammps_dimension = dim == 3 ? 3 : 2;
     p.horizontal_offset = dim == 3 && box.cylinder() ? box.axis() : 0.0;
-    const Beads beads = initial_beads(s, p.horizontal_offset);
+    const Beads beads = initial_beads(c, p.horizontal_offset);
     p.beads = static_cast<std::int64_t>(beads.position.size());
     p.gravity = s.gravity;
     p.inertia_factor = s.particles.inertia_factor;
