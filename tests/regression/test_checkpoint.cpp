@@ -12,6 +12,7 @@
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
 
+#include <cstdlib>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -493,7 +494,9 @@ TEST(CheckpointEngines, EdStateAndEventQueueRoundTripMidAdvanceIn1D2D3D) {
 // fields as the aggregate has members (counted as the most initialisers T{...} takes), so
 // a member added without a visitor entry fails here before any trajectory does.
 struct AnyMember {
-    template <class U> operator U() const; // unevaluated only
+    // Used in unevaluated requires-expressions only; the body (never run) keeps clang from
+    // warning that a function with internal linkage is not defined.
+    template <class U> operator U() const { std::abort(); }
 };
 template <std::size_t> using any_member = AnyMember;
 template <class T, std::size_t... I> constexpr bool takes_initialisers(std::index_sequence<I...>) {
