@@ -95,7 +95,8 @@ EdEngine<Dim>::EdEngine(const Scenario& s, const EdOptions& o, const ParticleSta
     compute_neighbour_offsets();
     const std::size_t n = init.size();
     params_.reorder_interval = n >= kReorderMinBeads ? kReorderEventsPerBead * n : 0;
-    if (restored.beads.size() == n && n > 0) {
+    if (!restored.beads.empty()) {
+        check_restored(restored, n);
         state_ = std::move(restored);
         rebuild_queue();
         return;
@@ -374,6 +375,55 @@ template <int Dim> void EdEngine<Dim>::check_initial_state() const {
                             i, j, norm(dr), sigma));
                 }
             });
+    }
+}
+
+template <int Dim>
+void EdEngine<Dim>::check_restored(const EdState<Dim>& s, std::size_t n) const {
+    const auto& p = params_;
+    const auto cells = static_cast<std::size_t>(p.grid.cells());
+    auto fail = [](const std::string& what) { throw std::invalid_argument("ED state: " + what); };
+    auto sized = [&](const auto& v, const char* field, std::size_t want) {
+        if (v.size() != want)
+            fail(fmt::format("{} has {} entries where {} are expected", field, v.size(), want));
+    };
+    sized(s.beads, "beads", n);
+    sized(s.spin, "spin", n);
+    sized(s.mass, "mass", n);
+    sized(s.t_last, "t_last", n);
+    sized(s.last_partner, "last_partner", n);
+    sized(s.last_partner_stamp, "last_partner_stamp", n);
+    sized(s.cell_coords, "cell_coords", n);
+    sized(s.cell_of, "cell_of", n);
+    sized(s.inter, "inter", n);
+    sized(s.cross, "cross", n);
+    sized(s.original, "original", n);
+    sized(s.head, "head", cells);
+    const auto ni = static_cast<std::int64_t>(n);
+    auto bead_or_none = [&](std::int32_t k) { return k >= -1 && k < ni; };
+    for (const std::int32_t h : s.head)
+        if (!bead_or_none(h)) fail(fmt::format("head holds bead {} of {}", h, n));
+    std::vector<char> seen(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+        const auto& b = s.beads[k];
+        if (!bead_or_none(b.next) || !bead_or_none(b.prev) || !bead_or_none(s.last_partner[k]))
+            fail(fmt::format("bead {} links to a bead out of range", k));
+        bool inside = true;
+        for (int c = 0; c < Dim; ++c)
+            inside = inside && s.cell_coords[k][c] >= 0 && s.cell_coords[k][c] < p.grid.count[c];
+        if (!inside || s.cell_of[k] != p.grid.flat(s.cell_coords[k]))
+            fail(fmt::format("bead {} is in no cell of the grid (cell_of, cell_coords)", k));
+        const std::int32_t o = s.original[k];
+        if (o < 0 || o >= ni || seen[static_cast<std::size_t>(o)])
+            fail("original is not a permutation of the beads");
+        seen[static_cast<std::size_t>(o)] = 1;
+        for (const ed::Event* e : {&s.inter[k], &s.cross[k]}) {
+            bool ok = e->kind <= ed::EventKind::None && bead_or_none(e->i);
+            if (e->kind == ed::EventKind::Pair) ok = ok && e->j >= 0 && e->j < ni;
+            if (e->kind == ed::EventKind::Wall) ok = ok && e->j >= 0 && e->j <= kCylinderFace;
+            if (e->kind == ed::EventKind::Cell) ok = ok && e->j >= 0 && e->j < 2 * Dim;
+            if (!ok) fail(fmt::format("bead {} has an event out of range (inter, cross)", k));
+        }
     }
 }
 

@@ -235,6 +235,11 @@ template <int Dim> class EdEngine {
     void build_grid(const ParticleState<Dim>& init);
     void load_beads(const ParticleState<Dim>& init);
     void check_initial_state() const;
+    /// Throws std::invalid_argument naming the first field of a restored state that does not
+    /// fit n beads on this grid (array sizes, cell lists and links, cells, partners, events,
+    /// the storage order), so that a damaged or foreign checkpoint is refused instead of
+    /// being indexed out of bounds.
+    void check_restored(const EdState<Dim>& s, std::size_t n) const;
     void compute_neighbour_offsets();
     void rebuild_queue();
 

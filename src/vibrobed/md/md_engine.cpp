@@ -116,7 +116,8 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
     threads_ = options.threads > 0 ? options.threads
                                    : static_cast<std::size_t>(std::max(1, omp_get_num_procs()));
 
-    if (restored.r[0].size() == n * Dim) {
+    if (!restored.r[0].empty()) {
+        check_restored(restored);
         state_ = std::move(restored);
         if (state_.order.size() != n) {
             state_.order.resize(n);
@@ -1069,6 +1070,54 @@ template <int Dim> void MdEngine<Dim>::advance_to(double t) {
         },
         law_);
     check_state();
+}
+
+template <int Dim> void MdEngine<Dim>::check_restored(const MdState<Dim>& s) const {
+    const auto& p = params_;
+    const std::size_t n = p.n, nd = n * Dim, ns = n * S;
+    auto need = [](bool ok, const char* field, std::size_t got, std::size_t want) {
+        if (!ok)
+            throw std::invalid_argument(fmt::format(
+                "MD state: {} has {} entries where {} are expected", field, got, want));
+    };
+    auto sized = [&](const auto& v, const char* field, std::size_t want) {
+        need(v.size() == want, field, v.size(), want);
+    };
+    for (const auto& a : s.r) sized(a, "r", nd);
+    sized(s.acc, "acc", nd);
+    sized(s.reference, "reference", nd);
+    sized(s.w[0], "w", ns);
+    if (p.integrate_spin) {
+        for (const auto& a : s.w) sized(a, "w", ns);
+        sized(s.ang_acc, "ang_acc", ns);
+    }
+    if (!s.order.empty()) {
+        sized(s.order, "order", n);
+        std::vector<char> seen(n, 0);
+        for (const std::uint32_t k : s.order) {
+            if (k >= n || seen[k])
+                throw std::invalid_argument("MD state: order is not a permutation of the beads");
+            seen[k] = 1;
+        }
+    }
+    sized(s.pair_start, "pair_start", n + 1);
+    const std::size_t pairs = s.pair_partner.size();
+    sized(s.pair_image, "pair_image", pairs);
+    sized(s.pair_contact, "pair_contact", pairs);
+    if (p.contact.frictional) sized(s.pair_spring, "pair_spring", pairs);
+    if (s.pair_start.front() != 0 || s.pair_start.back() != pairs)
+        throw std::invalid_argument("MD state: pair_start does not span the pair list");
+    for (std::size_t k = 0; k < n; ++k) {
+        if (s.pair_start[k + 1] < s.pair_start[k])
+            throw std::invalid_argument("MD state: pair_start decreases");
+        for (std::uint32_t q = s.pair_start[k]; q < s.pair_start[k + 1]; ++q)
+            if (s.pair_partner[q] <= k || s.pair_partner[q] >= n || s.pair_image[q] >= shifts_.size())
+                throw std::invalid_argument(fmt::format(
+                    "MD state: pair {} (bead {}) has partner {} or image {} out of range", q, k,
+                    s.pair_partner[q], s.pair_image[q]));
+    }
+    sized(s.wall_contact, "wall_contact", n);
+    if (p.contact.frictional) sized(s.wall_spring, "wall_spring", n * md_wall_faces<Dim>);
 }
 
 template <int Dim> void MdEngine<Dim>::check_state() const {

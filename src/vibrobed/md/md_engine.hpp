@@ -313,6 +313,11 @@ template <int Dim> class MdEngine {
     /// Plate height and velocity at step index k.
     void plate_at_step(std::uint64_t k, double& zp, double& vp);
     void check_state() const;
+    /// Throws std::invalid_argument naming the first field of a restored state that does not
+    /// fit this engine's N beads (array sizes, the neighbour list's rows, partners and
+    /// images, the storage order), so that a damaged or foreign checkpoint is refused
+    /// instead of being indexed out of bounds.
+    void check_restored(const MdState<Dim>& s) const;
 
     MdParams<Dim> params_;
     MdState<Dim> state_;

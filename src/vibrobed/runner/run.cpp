@@ -17,6 +17,8 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <optional>
+#include <stdexcept>
+#include <utility>
 
 namespace vibrobed {
 namespace {
@@ -271,6 +273,17 @@ using Clock = std::chrono::steady_clock;
 /// What run_scenario checks of the state it starts from (a new run's, or the one a
 /// checkpoint holds) before running, as preflight does: the state against the box and the
 /// engine's parameters against its speeds.
+/// An engine rebuilt from a checkpoint's state: a state the engine finds inconsistent (a
+/// damaged or foreign file that passed the checksum) is bad input, not an internal error.
+template <class Engine, class... Args>
+Engine restored_engine(const std::string& where, Args&&... args) {
+    try {
+        return Engine(std::forward<Args>(args)...);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(where + ": not a usable checkpoint (" + e.what() + ")");
+    }
+}
+
 template <int D> void check_initial_state(const RunConfig& c, const ParticleState<D>& init) {
     validate_initial_state<D>(c, init);
     check_engine_parameters(c, initial_speed_bound(init, c.scenario.gravity));
@@ -367,7 +380,12 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
         check_initial_state(c, init);
         MdOptions o = resolved_md_options(c);
         // The step of the run being continued (the same value on the same build).
-        if (saved) o.timestep = saved->timestep;
+        if (saved) {
+            if (!(saved->timestep > 0.0 && std::isfinite(saved->timestep)))
+                throw InputError(where + ": not a usable checkpoint (time step " +
+                                 fmt::format("{}", saved->timestep) + " s)");
+            o.timestep = saved->timestep;
+        }
         const double tcmin = md_min_contact_time(c.scenario, initial_speed_bound(init, c.scenario.gravity));
         if (o.timestep > tcmin / 40.0)
             out.warnings.push_back(fmt::format(
@@ -375,7 +393,8 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
                 tcmin / 40.0));
         SamplerState st = saved ? std::move(saved->sampler) : SamplerState{};
         const double wall_before = saved ? saved->wall_seconds : 0.0;
-        MdEngine<D> engine = saved ? MdEngine<D>(c.scenario, o, init, std::move(saved->engine))
+        MdEngine<D> engine = saved ? restored_engine<MdEngine<D>>(where, c.scenario, o, init,
+                                                                  std::move(saved->engine))
                                    : MdEngine<D>(c.scenario, o, init);
         run_engine(engine, c, cb, init, o.timestep, st, start, wall_before, out);
         complete_result(c, init.size(), out);
@@ -387,7 +406,8 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
         check_initial_state(c, init);
         SamplerState st = saved ? std::move(saved->sampler) : SamplerState{};
         const double wall_before = saved ? saved->wall_seconds : 0.0;
-        EdEngine<D> engine = saved ? EdEngine<D>(c.scenario, c.ed, init, std::move(saved->engine))
+        EdEngine<D> engine = saved ? restored_engine<EdEngine<D>>(where, c.scenario, c.ed, init,
+                                                                  std::move(saved->engine))
                                    : EdEngine<D>(c.scenario, c.ed, init);
         run_engine(engine, c, cb, init, 0.0, st, start, wall_before, out);
         complete_result(c, init.size(), out);
