@@ -335,6 +335,10 @@ TEST_F(Checkpoint, InconsistentMdStatesBehindAValidChecksumAreRefused) {
         {"partner", [](Payload& p) { p.engine.pair_partner.front() = 1000000; }},
         {"wall_spring", [](Payload& p) { p.engine.wall_spring.pop_back(); }},
         {"time step", [](Payload& p) { p.timestep = -1.0; }},
+        {"profile", [](Payload& p) { p.sampler.profile = DensityProfile::from_counts({}, 0.02, 0.0, 0.0); }},
+        {"profile", [](Payload& p) {
+             p.sampler.profile = DensityProfile::from_counts({1.0, 2.0}, 0.0, 3.0, 0.0);
+         }},
     };
     for (const auto& [field, damage] : damages) {
         SCOPED_TRACE(field);

@@ -273,6 +273,16 @@ using Clock = std::chrono::steady_clock;
 /// What run_scenario checks of the state it starts from (a new run's, or the one a
 /// checkpoint holds) before running, as preflight does: the state against the box and the
 /// engine's parameters against its speeds.
+/// The measurement's accumulators from a checkpoint, checked where a bad value would be
+/// used as a size or a scale: the density profile needs bins and a finite positive range.
+void check_restored_sampler(const std::string& where, const SamplerState& st) {
+    const auto& p = st.profile;
+    if (p.bins() == 0 || !(p.max_height() > 0.0 && std::isfinite(p.max_height())))
+        throw InputError(fmt::format("{}: not a usable checkpoint (sampler: the profile has {} "
+                                     "bins up to {} m)",
+                                     where, p.bins(), p.max_height()));
+}
+
 /// An engine rebuilt from a checkpoint's state: a state the engine finds inconsistent (a
 /// damaged or foreign file that passed the checksum) is bad input, not an internal error.
 template <class Engine, class... Args>
@@ -375,7 +385,10 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
         throw InputError(where + ": a checkpoint of the other engine");
     if (c.engine == EngineKind::md) {
         std::optional<RunPayload<D, MdState<D>>> saved;
-        if (cb.resume) saved = decode_run_payload<D, MdState<D>>(cb.resume->payload, where);
+        if (cb.resume) {
+            saved = decode_run_payload<D, MdState<D>>(cb.resume->payload, where);
+            check_restored_sampler(where, saved->sampler);
+        }
         const ParticleState<D> init = saved ? saved->init : initial_state_of<D>(c);
         check_initial_state(c, init);
         MdOptions o = resolved_md_options(c);
@@ -401,7 +414,10 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
     } else {
 #ifdef VIBROBED_HAVE_ED
         std::optional<RunPayload<D, EdState<D>>> saved;
-        if (cb.resume) saved = decode_run_payload<D, EdState<D>>(cb.resume->payload, where);
+        if (cb.resume) {
+            saved = decode_run_payload<D, EdState<D>>(cb.resume->payload, where);
+            check_restored_sampler(where, saved->sampler);
+        }
         const ParticleState<D> init = saved ? saved->init : initial_state_of<D>(c);
         check_initial_state(c, init);
         SamplerState st = saved ? std::move(saved->sampler) : SamplerState{};
