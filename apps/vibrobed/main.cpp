@@ -8,6 +8,7 @@
 #include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/io/checkpoint.hpp"
 #include "vibrobed/analysis/results_store.hpp"
+#include "vibrobed/analysis/store_fit.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/version.hpp"
@@ -334,7 +335,11 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
     std::size_t n = 0;
     for (const char* engine : {"md", "ed", "lammps"}) {
         std::vector<double> xs, ys;
-        for (const auto& row : store.select_numbers({x, y}, where, {"--x", "--y"},
+        // A bare name is a column, a summary field or a scenario key (store_quantity_sql);
+        // anything else is an SQL expression on the runs table.
+        const std::string xs_sql = store_quantity_sql(x).value_or(x);
+        const std::string ys_sql = store_quantity_sql(y).value_or(y);
+        for (const auto& row : store.select_numbers({xs_sql, ys_sql}, where, {"--x", "--y"},
                                                     fmt::format("engine = '{}'", engine))) {
             if (!row[0] || !row[1] || (!linear && (*row[0] <= 0 || *row[1] <= 0))) continue;
             xs.push_back(*row[0]);
@@ -442,9 +447,9 @@ int main(int argc, char** argv) {
     plot->add_option("dir", plot_dir, "sweep directory (with sweep.sqlite)")
         ->check(non_empty())
         ->required();
-    plot->add_option("--x", plot_x, "x: a store column or SQL expression (default A0_omega)")
+    plot->add_option("--x", plot_x, "x: a store column, summary field, scenario key or SQL expression (default A0_omega)")
         ->check(non_empty());
-    plot->add_option("--y", plot_y, "y: a store column or SQL expression (default delta_h)")
+    plot->add_option("--y", plot_y, "y: a store column, summary field, scenario key or SQL expression (default delta_h)")
         ->check(non_empty());
     plot->add_option("--where", plot_where, "SQL condition on the runs table");
     plot->add_option("--out", plot_out, "output base name (default DIR/plot-Y-vs-X)")

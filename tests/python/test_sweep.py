@@ -38,6 +38,14 @@ def test_sweep_load_and_fit_agree_with_the_cli(tmp_path):
     assert f["quality"]["n"] == 3 and f["skipped_rows_without_error"] == 1
     c = vibrobed.fit(tmp_path / "sw", y_error="none", where="alpha > 7")
     assert c["quality"]["n"] == 3 and c["quality"]["weighted"] is False
+    # A swept scenario key is a quantity as well: against drive.acceleration as against the
+    # alpha derived from it (equal but for rounding), in the fit and in the CLI's plot.
+    k = vibrobed.fit(tmp_path / "sw", x="drive.acceleration")
+    a = vibrobed.fit(tmp_path / "sw", x="alpha")
+    assert k["quality"]["n"] == 3
+    assert k["a"]["value"] == pytest.approx(a["a"]["value"], rel=1e-9)
+    plotted = cli("plot", tmp_path / "sw", "--x", "drive.acceleration", "--linear")
+    assert plotted.stdout.startswith("4 points:")
     # Rerunning resumes: nothing is run again.
     again = vibrobed.sweep(small_sweep(tmp_path), out=tmp_path / "sw", progress=False)
     assert again["already_done"] == 4 and again["ran"] == 0

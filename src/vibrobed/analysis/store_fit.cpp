@@ -11,19 +11,11 @@
 namespace vibrobed {
 namespace {
 
-/// An SQL expression for a quantity name: a numeric column, or a summary.json field
-/// (dotted path: "derived.amplitude", "scenario.drive.frequency").
 std::string quantity_sql(const std::string& name, const char* option) {
-    for (const auto& c : store_columns)
-        if (name == c.name) return name;
-    const bool ok = !name.empty() && name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
-                                                             "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") ==
-                                         std::string::npos;
-    if (!ok)
-        throw InputError(fmt::format("{} {}: must be a column or a summary.json field (letters, "
-                                     "digits, _ and .)",
-                                     option, name));
-    return fmt::format("json_extract(summary_json, '$.{}')", name);
+    if (auto sql = store_quantity_sql(name)) return *sql;
+    throw InputError(fmt::format("{} {}: must be a column, a summary.json field or a scenario key "
+                                 "(letters, digits, _ and .)",
+                                 option, name));
 }
 
 nlohmann::json param_json(const FitParameter& p) { return {{"value", p.value}, {"error", p.error}}; }
@@ -35,6 +27,20 @@ nlohmann::json quality_json(const FitQuality& q) {
 bool usable_error(const std::optional<double>& e) { return e && *e > 0.0; }
 
 } // namespace
+
+std::optional<std::string> store_quantity_sql(const std::string& name) {
+    for (const auto& c : store_columns)
+        if (name == c.name) return name;
+    const bool bare = !name.empty() && name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
+                                                              "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") ==
+                                           std::string::npos;
+    if (!bare) return std::nullopt;
+    // (The name holds no quote, so it cannot leave the JSON paths.)
+    return fmt::format("COALESCE(json_extract(summary_json, '$.{0}'), "
+                       "json_extract(params_json, '$.\"{0}\"'), "
+                       "json_extract(scenario_json, '$.{0}'))",
+                       name);
+}
 
 StoreFit fit_store(const StoreFitRequest& a) {
     const std::string path = store_path_for(a.dir, a.store);

@@ -12,18 +12,26 @@
 
 #include <cstddef>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace vibrobed {
 
+/// The SQL expression of a quantity named in a store: a column as it is; otherwise a name of
+/// letters, digits, _ and . read as a summary.json field (dotted path: "derived.amplitude"),
+/// else as a key the sweep varied or set as written in its file (params_json:
+/// "drive.acceleration"), else as a key of the resolved scenario ("particles.count"); none
+/// for any other text.
+[[nodiscard]] std::optional<std::string> store_quantity_sql(const std::string& name);
+
 struct StoreFitRequest {
     /// The sweep directory (its store is DIR/sweep.sqlite unless store is given).
     std::string dir;
     std::string store;
-    /// Quantities: store columns or summary.json fields (dotted paths such as
-    /// "derived.amplitude").
+    /// Quantities: store columns, summary.json fields (dotted paths such as
+    /// "derived.amplitude") or scenario keys (store_quantity_sql).
     std::string x = "A0_omega";
     std::string y = "delta_h";
     /// The second variable of the collapse fit y = C x^a x2^b.
