@@ -34,6 +34,9 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
 #include <unistd.h>
 
 namespace {
@@ -332,7 +335,7 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                             {"xscale", linear ? "linear" : "log"},
                             {"yscale", linear ? "linear" : "log"},
                             {"series", nlohmann::json::array()}};
-    std::size_t n = 0;
+    std::size_t n = 0, with_x = 0, with_y = 0;
     for (const char* engine : {"md", "ed", "lammps"}) {
         std::vector<double> xs, ys;
         // A bare name is a column, a summary field or a scenario key (store_quantity_sql);
@@ -341,6 +344,8 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
         const std::string ys_sql = store_quantity_sql(y).value_or(y);
         for (const auto& row : store.select_numbers({xs_sql, ys_sql}, where, {"--x", "--y"},
                                                     fmt::format("engine = '{}'", engine))) {
+            with_x += row[0].has_value();
+            with_y += row[1].has_value();
             if (!row[0] || !row[1] || (!linear && (*row[0] <= 0 || *row[1] <= 0))) continue;
             xs.push_back(*row[0]);
             ys.push_back(*row[1]);
@@ -352,6 +357,13 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                                                     : engine[0] == 'e' ? "x"
                                                                        : "s"));
     }
+    // A name no run has a value for is the option's fault (a misspelt key, say).
+    for (const auto& [count, option, name] : {std::tuple{with_x, "--x", &x}, std::tuple{with_y, "--y", &y}})
+        if (count == 0)
+            throw InputError(fmt::format("{} {}: no stored run in {} has a value for it (a store "
+                                         "column, summary.json field, scenario key or SQL "
+                                         "expression)",
+                                         option, *name, dir));
     if (n == 0) throw InputError(fmt::format("plot {}: no stored run has both {} and {}{}", dir, x, y,
                                              linear ? "" : " > 0 (log axes)"));
     if (out.empty()) out = (fs::path(dir) / fmt::format("plot-{}-vs-{}", y, x)).string();
