@@ -318,32 +318,17 @@ TEST_F(Checkpoint, TruncatedCorruptedOrForeignFilesAreRefused) {
     EXPECT_THROW((void)run_scenario(md, wrong), InputError);
 }
 
-// A checkpoint whose checksum is right but whose MD state does not fit the bed (a foreign or
-// hand-edited file): refused as bad input naming the field, never indexed out of bounds.
-TEST_F(Checkpoint, InconsistentMdStatesBehindAValidChecksumAreRefused) {
-    const RunConfig c = parse_scenario(bed_toml("md", true, 2));
-    RunCallbacks cb;
-    cb.checkpoint.path = path();
-    (void)run_scenario(c, cb);
-    const CheckpointFile good = read_checkpoint_file(path());
-    using Payload = RunPayload<2, MdState<2>>;
-    const std::vector<std::pair<const char*, std::function<void(Payload&)>>> damages = {
-        {"r", [](Payload& p) { p.engine.r[3].pop_back(); }},
-        {"reference", [](Payload& p) { p.engine.reference.clear(); }},
-        {"order", [](Payload& p) { p.engine.order[0] = p.engine.order[1]; }},
-        {"pair_start", [](Payload& p) { p.engine.pair_start.back() += 1; }},
-        {"partner", [](Payload& p) { p.engine.pair_partner.front() = 1000000; }},
-        {"wall_spring", [](Payload& p) { p.engine.wall_spring.pop_back(); }},
-        {"time step", [](Payload& p) { p.timestep = -1.0; }},
-        {"profile", [](Payload& p) { p.sampler.profile = DensityProfile::from_counts({}, 0.02, 0.0, 0.0); }},
-        {"profile", [](Payload& p) {
-             p.sampler.profile = DensityProfile::from_counts({1.0, 2.0}, 0.0, 3.0, 0.0);
-         }},
-    };
+// Each damage applied to the payload of a good checkpoint, re-encoded with a valid checksum
+// and resumed: refused as bad input whose message holds "not a usable checkpoint (" + prefix
+// and the damage's name (the field), never indexed out of bounds.
+template <class State>
+using Damages = std::vector<std::pair<const char*, std::function<void(RunPayload<2, State>&)>>>;
+template <class State>
+void expect_damaged_states_refused(const CheckpointFile& good, const Damages<State>& damages,
+                                   const std::string& prefix) {
     for (const auto& [field, damage] : damages) {
         SCOPED_TRACE(field);
-        Payload p = decode_run_payload<2, MdState<2>>(good.payload, path());
-        ASSERT_FALSE(p.engine.pair_partner.empty());
+        auto p = decode_run_payload<2, State>(good.payload, "x");
         damage(p);
         CheckpointFile bad = good;
         bad.payload = encode_run_payload(p.init, p.timestep, p.engine, p.sampler, p.wall_seconds);
@@ -356,49 +341,51 @@ TEST_F(Checkpoint, InconsistentMdStatesBehindAValidChecksumAreRefused) {
             ADD_FAILURE() << "an inconsistent state was resumed";
         } catch (const InputError& e) {
             const std::string msg = e.what();
-            EXPECT_NE(msg.find("not a usable checkpoint"), std::string::npos) << msg;
+            EXPECT_NE(msg.find("not a usable checkpoint (" + prefix), std::string::npos) << msg;
             EXPECT_NE(msg.find(field), std::string::npos) << msg;
         }
     }
 }
 
-// The same for ED states: broken cell lists, cells, partners, events or storage order.
-TEST_F(Checkpoint, InconsistentEdStatesBehindAValidChecksumAreRefused) {
-    const RunConfig c = parse_scenario(bed_toml("ed", false, 2));
+// A checkpoint whose checksum is right but whose MD state or profile does not fit the bed
+// (a foreign or hand-edited file).
+TEST_F(Checkpoint, InconsistentMdStatesBehindAValidChecksumAreRefused) {
     RunCallbacks cb;
     cb.checkpoint.path = path();
-    (void)run_scenario(c, cb);
-    const CheckpointFile good = read_checkpoint_file(path());
-    using Payload = RunPayload<2, EdState<2>>;
-    const std::vector<std::pair<const char*, std::function<void(Payload&)>>> damages = {
-        {"spin", [](Payload& p) { p.engine.spin.pop_back(); }},
-        {"head", [](Payload& p) { p.engine.head.front() = 1 << 30; }},
-        {"links", [](Payload& p) { p.engine.beads[0].next = 1 << 30; }},
-        {"cell", [](Payload& p) { p.engine.cell_of[0] = -7; }},
-        {"original", [](Payload& p) { p.engine.original[0] = p.engine.original[1]; }},
-        {"event", [](Payload& p) {
+    (void)run_scenario(parse_scenario(bed_toml("md", true, 2)), cb);
+    using P = RunPayload<2, MdState<2>>;
+    expect_damaged_states_refused<MdState<2>>(read_checkpoint_file(path()), {
+        {"r", [](P& p) { p.engine.r[3].pop_back(); }},
+        {"reference", [](P& p) { p.engine.reference.clear(); }},
+        {"order", [](P& p) { p.engine.order[0] = p.engine.order[1]; }},
+        {"pair_start", [](P& p) { p.engine.pair_start.back() += 1; }},
+        {"partner", [](P& p) { p.engine.pair_partner.front() = 1000000; }},
+        {"wall_spring", [](P& p) { p.engine.wall_spring.pop_back(); }},
+    }, "MD state: ");
+    expect_damaged_states_refused<MdState<2>>(read_checkpoint_file(path()), {
+        {"time step", [](P& p) { p.timestep = -1.0; }},
+        {"profile", [](P& p) { p.sampler.profile = DensityProfile::from_counts({}, 0.02, 0.0, 0.0); }},
+        {"profile", [](P& p) { p.sampler.profile = DensityProfile::from_counts({1.0, 2.0}, 0.0, 3.0, 0.0); }},
+    }, ""); // (their messages: "time step ...", "sampler: the profile ...")
+}
+
+// The same for ED states: broken cell lists, cells, partners, events or storage order.
+TEST_F(Checkpoint, InconsistentEdStatesBehindAValidChecksumAreRefused) {
+    RunCallbacks cb;
+    cb.checkpoint.path = path();
+    (void)run_scenario(parse_scenario(bed_toml("ed", false, 2)), cb);
+    using P = RunPayload<2, EdState<2>>;
+    expect_damaged_states_refused<EdState<2>>(read_checkpoint_file(path()), {
+        {"spin", [](P& p) { p.engine.spin.pop_back(); }},
+        {"head", [](P& p) { p.engine.head.front() = 1 << 30; }},
+        {"links", [](P& p) { p.engine.beads[0].next = 1 << 30; }},
+        {"cell", [](P& p) { p.engine.cell_of[0] = -7; }},
+        {"original", [](P& p) { p.engine.original[0] = p.engine.original[1]; }},
+        {"event", [](P& p) {
              p.engine.inter[0].kind = ed::EventKind::Pair;
              p.engine.inter[0].j = 1 << 30;
          }},
-    };
-    for (const auto& [field, damage] : damages) {
-        SCOPED_TRACE(field);
-        Payload p = decode_run_payload<2, EdState<2>>(good.payload, path());
-        damage(p);
-        CheckpointFile bad = good;
-        bad.payload = encode_run_payload(p.init, p.timestep, p.engine, p.sampler, p.wall_seconds);
-        const CheckpointFile read = decode_checkpoint_file(encode_checkpoint_file(bad), "x");
-        RunCallbacks rcb;
-        rcb.resume = &read;
-        try {
-            (void)run_scenario(resume_config(read, {}, "x"), rcb);
-            ADD_FAILURE() << "an inconsistent state was resumed";
-        } catch (const InputError& e) {
-            const std::string msg = e.what();
-            EXPECT_NE(msg.find("not a usable checkpoint (ED state: "), std::string::npos) << msg;
-            EXPECT_NE(msg.find(field), std::string::npos) << msg;
-        }
-    }
+    }, "ED state: ");
 }
 
 // Engines stopped inside advance_to (the token is checked every 256 MD steps and every 4096
