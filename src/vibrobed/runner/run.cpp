@@ -270,9 +270,6 @@ void complete_result(const RunConfig& c, std::size_t beads, RunResult& out) {
 
 using Clock = std::chrono::steady_clock;
 
-/// What run_scenario checks of the state it starts from (a new run's, or the one a
-/// checkpoint holds) before running, as preflight does: the state against the box and the
-/// engine's parameters against its speeds.
 /// The measurement's accumulators from a checkpoint, checked where a bad value would be
 /// used as a size or a scale: the density profile needs bins and a finite positive range.
 void check_restored_sampler(const std::string& where, const SamplerState& st) {
@@ -294,6 +291,9 @@ Engine restored_engine(const std::string& where, Args&&... args) {
     }
 }
 
+/// What run_scenario checks of the state it starts from (a new run's, or the one a
+/// checkpoint holds) before running, as preflight does: the state against the box and the
+/// engine's parameters against its speeds.
 template <int D> void check_initial_state(const RunConfig& c, const ParticleState<D>& init) {
     validate_initial_state<D>(c, init);
     check_engine_parameters(c, initial_speed_bound(init, c.scenario.gravity));
