@@ -202,8 +202,8 @@ void bind_sweep(py::module_& m) {
           R"(Fits a power law to a sweep's stored runs, as `vibrobed fit DIR --json`.
 
 y = C x^a, or with collapse=True y = C x^a x2^b (the paper's Eq. 15 collapse), by weighted
-least squares on log-log axes (GSL). x, y, x2: store columns or summary fields (dotted
-paths such as "derived.amplitude"); y_error: its error (default "<y>_error" where the runs
+least squares on log-log axes (GSL). x, y, x2: store columns, summary fields (dotted
+paths such as "derived.amplitude") or scenario keys ("drive.acceleration"); y_error: its error (default "<y>_error" where the runs
 have it; "none": unweighted); where: an SQL condition on the runs table. Runs without a
 known error are left out of a weighted fit (docs/sweeps.md). Returns the --json dict: a, [b],
 C, log_C as {"value", "error"}, quality {n, dof, chi2, reduced_chi2, errors_scaled,
