@@ -35,6 +35,9 @@ def test_set_changes_the_scenario_as_the_cli_set_does(tmp_path):
     assert s.set("drive.acceleration", 20) is s
     assert s.get("drive.acceleration") == 20
     assert s.check()["alpha"] == pytest.approx(20.0, rel=1e-12)
+    # The acceleration as given, not recomputed from the derived amplitude
+    # (which gives 4.999999999999999 for 5).
+    assert fig5().set("drive.acceleration", 5).check()["alpha"] == 5.0
     cli_check = json.loads(cli("check", SOURCE / "examples" / "fig5_n50_f40_alpha10.toml",
                                "--set", "drive.acceleration=20", "--json").stdout)
     assert s.check() == cli_check["derived"]

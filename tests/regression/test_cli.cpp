@@ -76,7 +76,8 @@ TEST_F(Cli, CheckPrintsDerivedParameters) {
     const auto r = run("check " + sc.string() + " --json");
     ASSERT_EQ(r.status, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
-    EXPECT_NEAR(j["derived"]["alpha"].get<double>(), 8.0, 1e-12);
+    // As given (drive.acceleration), not recomputed from the derived amplitude.
+    EXPECT_EQ(j["derived"]["alpha"].get<double>(), 8.0);
     EXPECT_NEAR(j["derived"]["contact_time"].get<double>(), 5e-5, 1e-18);
     EXPECT_LT(j["derived"]["timestep"].get<double>(), 5e-5 / 40.0);
 }

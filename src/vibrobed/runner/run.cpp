@@ -13,6 +13,7 @@
 #include "vibrobed/ed/ed_engine.hpp"
 #endif
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
@@ -83,6 +84,18 @@ double cross_section_scale(const Scenario& s) {
     return a;
 }
 
+/// alpha = A0 omega^2 / g as the scenario gave it when it gave drive.acceleration (the value
+/// recomputed from the derived amplitude can differ in the last digit: 4.999999999999999
+/// for 5), else recomputed. A scenario edited after parsing keeps the recomputed value.
+double reported_alpha(const RunConfig& c) {
+    const Scenario& s = c.scenario;
+    const double derived = s.drive.dimensionless_accel(s.gravity);
+    if (c.drive_acceleration &&
+        std::abs(derived - *c.drive_acceleration) <= 1e-12 * std::max(1.0, *c.drive_acceleration))
+        return *c.drive_acceleration;
+    return derived;
+}
+
 } // namespace
 
 Observables observables_of(const RunConfig& c, const Measurement& m, const EngineStats& stats,
@@ -105,7 +118,7 @@ Observables observables_of(const RunConfig& c, const Measurement& m, const Engin
     o.n_b = nb;
     o.X = dissipation_parameter(n, nb, s.contact.restitution);
     o.A0_omega = s.drive.max_speed();
-    o.alpha = s.drive.dimensionless_accel(s.gravity);
+    o.alpha = reported_alpha(c);
     const double bead_collisions = static_cast<double>(m.collisions.bead_collisions());
     if (bead_collisions > 0.0) {
         const double t_ev = n * m.measured_time / bead_collisions;
@@ -218,7 +231,7 @@ DerivedParameters derived_parameters(const RunConfig& c) {
     d.angular_frequency = s.drive.angular_frequency();
     d.amplitude = s.drive.amplitude;
     d.frequency = s.drive.frequency;
-    d.alpha = s.drive.dimensionless_accel(s.gravity);
+    d.alpha = reported_alpha(c);
     d.A0_omega = s.drive.max_speed();
     const double nb = beads_per_layer_of(s);
     const double n = static_cast<double>(s.particles.count);
