@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <string_view>
 #include <type_traits>
@@ -282,6 +283,39 @@ TEST_F(Checkpoint, ResumeMayChangeOnlyMeasureCyclesAndOutput) {
     EXPECT_THROW((void)resume_config(f, {"output.profile_bins=7"}, path()), InputError);
 }
 
+// A run stopped by a signal stops after the phase-zero sample of a cycle, which is then
+// under way: a resume must finish it, so fewer cycles than those begun are refused (they
+// would have put the begun cycle's samples into averages over one cycle less).
+TEST_F(Checkpoint, AResumeFinishesTheCycleUnderWay) {
+    const RunConfig c = parse_scenario(bed_toml("md", false, 10));
+    CancelToken token;
+    std::size_t calls = 0;
+    RunCallbacks cb;
+    cb.cancel = &token;
+    cb.checkpoint.path = path();
+    cb.checkpoint.interval_cycles = 1000;
+    cb.progress = [&](double) {
+        if (++calls == 8) token.request(15); // 6 transient cycles, then 2 measured
+    };
+    EXPECT_THROW((void)run_scenario(c, cb), Cancelled);
+    const CheckpointFile f = read_checkpoint_file(path());
+    EXPECT_EQ(f.header["progress"]["measure_cycles_done"].get<int>(), 2);
+    EXPECT_EQ(f.header["progress"]["measure_cycles_begun"].get<int>(), 3);
+    try {
+        (void)resume_config(f, {"run.measure_cycles=2"}, path());
+        FAIL() << "a resume that drops the cycle under way was accepted";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.key().value_or(""), "run.measure_cycles");
+        EXPECT_NE(std::string(e.what()).find("within cycle 3"), std::string::npos) << e.what();
+    }
+    RunCallbacks rcb;
+    rcb.resume = &f;
+    const RunResult r = run_scenario(resume_config(f, {"run.measure_cycles=3"}, path()), rcb);
+    EXPECT_TRUE(r.complete);
+    EXPECT_EQ(r.measurement.cycles.size(), 3u);
+    EXPECT_EQ(r.measurement.samples, 3u * 4u);
+}
+
 TEST_F(Checkpoint, TruncatedCorruptedOrForeignFilesAreRefused) {
     const RunConfig c = parse_scenario(bed_toml("ed", false, 2));
     RunCallbacks cb;
@@ -366,7 +400,12 @@ TEST_F(Checkpoint, InconsistentMdStatesBehindAValidChecksumAreRefused) {
         {"time step", [](P& p) { p.timestep = -1.0; }},
         {"profile", [](P& p) { p.sampler.profile = DensityProfile::from_counts({}, 0.02, 0.0, 0.0); }},
         {"profile", [](P& p) { p.sampler.profile = DensityProfile::from_counts({1.0, 2.0}, 0.0, 3.0, 0.0); }},
-    }, ""); // (their messages: "time step ...", "sampler: the profile ...")
+        {"h0_series", [](P& p) { p.sampler.h0_series.pop_back(); }},
+        {"cycles", [](P& p) { p.sampler.cycles.push_back({}); }},
+        {"samples", [](P& p) { p.sampler.samples += 1; }},
+        {"next_sample", [](P& p) { p.sampler.next_sample = 1000; }},
+        {"sum", [](P& p) { p.sampler.sum_ek = std::numeric_limits<double>::quiet_NaN(); }},
+    }, ""); // (their messages: "time step ...", "sampler: ...")
 }
 
 // The same for ED states: broken cell lists, cells, partners, events or storage order.

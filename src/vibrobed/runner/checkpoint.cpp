@@ -4,6 +4,7 @@
 #include "vibrobed/io/scenario_document.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <fmt/format.h>
@@ -99,6 +100,9 @@ nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st,
     h["progress"] = {{"trajectory_frames", frames},
                      {"transient_cycles_done", st.transient_done},
                      {"measure_cycles_done", st.cycles.size()},
+                     // Cycles whose first sample is taken (one more than done while a cycle
+                     // is under way): a resume must measure at least these.
+                     {"measure_cycles_begun", st.h0_series.size()},
                      {"measuring", st.measuring},
                      {"time", time},
                      {"complete", complete}};
@@ -145,11 +149,16 @@ RunConfig resume_config(const CheckpointFile& f, const std::vector<std::string>&
                          "a resumed run continues only an xyz trajectory; resume with "
                          "output.snapshot_interval = 0, or run again");
     const auto done = h["progress"].value("measure_cycles_done", std::uint64_t{0});
-    if (c.run.measure_cycles < done)
+    const auto begun = std::max(done, h["progress"].value("measure_cycles_begun", done));
+    if (c.run.measure_cycles < begun)
         throw InputError("run.measure_cycles", fmt::format("{}", c.run.measure_cycles),
-                         fmt::format("the checkpoint has measured {} cycles already; a resume "
-                                     "can only keep or extend the measurement",
-                                     done));
+                         begun == done
+                             ? fmt::format("the checkpoint has measured {} cycles already; a "
+                                           "resume can only keep or extend the measurement",
+                                           done)
+                             : fmt::format("the checkpoint has measured {} cycles and is within "
+                                           "cycle {}; a resume can only finish it (>= {})",
+                                           done, begun, begun));
     return c;
 }
 

@@ -283,14 +283,41 @@ void complete_result(const RunConfig& c, std::size_t beads, RunResult& out) {
 
 using Clock = std::chrono::steady_clock;
 
-/// The measurement's accumulators from a checkpoint, checked where a bad value would be
-/// used as a size or a scale: the density profile needs bins and a finite positive range.
-void check_restored_sampler(const std::string& where, const SamplerState& st) {
+/// The measurement's accumulators from a checkpoint, checked against the run's sampling
+/// plan: the density profile needs bins and a finite positive range (it is indexed and
+/// scaled by them), and the counts of samples, cycles and series must be those the sampler
+/// leaves after next_sample samples (a damaged or foreign file would otherwise give wrong
+/// averages silently). Sums must be finite.
+void check_restored_sampler(const std::string& where, const SamplerState& st,
+                            const SamplingPlan& plan) {
+    const auto bad = [&](const std::string& what) {
+        return InputError(fmt::format("{}: not a usable checkpoint (sampler: {})", where, what));
+    };
     const auto& p = st.profile;
     if (p.bins() == 0 || !(p.max_height() > 0.0 && std::isfinite(p.max_height())))
-        throw InputError(fmt::format("{}: not a usable checkpoint (sampler: the profile has {} "
-                                     "bins up to {} m)",
-                                     where, p.bins(), p.max_height()));
+        throw bad(fmt::format("the profile has {} bins up to {} m", p.bins(), p.max_height()));
+    const std::uint64_t per = plan.samples_per_cycle;
+    const std::uint64_t k = st.next_sample;
+    if (!st.measuring && (k != 0 || st.samples != 0 || !st.cycles.empty() ||
+                          !st.h0_series.empty() || !st.hmean_series.empty()))
+        throw bad(fmt::format("next_sample {} and {} samples before the measurement began", k,
+                              st.samples));
+    if (per == 0 || k > plan.measure_cycles * per || (st.cycle_closed && k % per != 0))
+        throw bad(fmt::format("next_sample {} does not fit {} cycles of {} samples", k,
+                              plan.measure_cycles, per));
+    if (st.samples != k) throw bad(fmt::format("samples {} after next_sample {}", st.samples, k));
+    const std::uint64_t opened = (k + per - 1) / per;
+    const std::uint64_t closed = st.cycle_closed ? k / per : (k > 0 ? (k - 1) / per : 0);
+    if (st.h0_series.size() != opened)
+        throw bad(fmt::format("h0_series has {} values for {} cycles begun", st.h0_series.size(),
+                              opened));
+    if (st.hmean_series.size() != closed || st.cycles.size() != closed)
+        throw bad(fmt::format("hmean_series and cycles have {} and {} entries for {} cycles "
+                              "closed",
+                              st.hmean_series.size(), st.cycles.size(), closed));
+    for (const double x : {st.sum_ek, st.sum_ep, st.sum_el, st.sum_v2, st.cycle_sum,
+                           st.transient_max_overlap})
+        if (!std::isfinite(x)) throw bad(fmt::format("a sum is {}", x));
 }
 
 /// An engine rebuilt from a checkpoint's state: a state the engine finds inconsistent (a
@@ -400,7 +427,7 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
         std::optional<RunPayload<D, MdState<D>>> saved;
         if (cb.resume) {
             saved = decode_run_payload<D, MdState<D>>(cb.resume->payload, where);
-            check_restored_sampler(where, saved->sampler);
+            check_restored_sampler(where, saved->sampler, sampling_plan(c));
         }
         const ParticleState<D> init = saved ? saved->init : initial_state_of<D>(c);
         check_initial_state(c, init);
@@ -429,7 +456,7 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
         std::optional<RunPayload<D, EdState<D>>> saved;
         if (cb.resume) {
             saved = decode_run_payload<D, EdState<D>>(cb.resume->payload, where);
-            check_restored_sampler(where, saved->sampler);
+            check_restored_sampler(where, saved->sampler, sampling_plan(c));
         }
         const ParticleState<D> init = saved ? saved->init : initial_state_of<D>(c);
         check_initial_state(c, init);
