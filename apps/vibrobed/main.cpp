@@ -330,8 +330,8 @@ int cmd_study(const std::string& name, StudyOptions o, bool quiet) {
 int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
              const std::string& where, std::string out, bool linear) {
     ResultsStore store(store_path_for(dir), ResultsStore::Mode::read_only);
-    nlohmann::json panel = {{"xlabel", x},
-                            {"ylabel", y},
+    nlohmann::json panel = {{"xlabel", quantity_label(x)},
+                            {"ylabel", quantity_label(y)},
                             {"xscale", linear ? "linear" : "log"},
                             {"yscale", linear ? "linear" : "log"},
                             {"series", nlohmann::json::array()}};

@@ -2,6 +2,8 @@
 // exact data is fitted exactly, noisy data is recovered within the reported standard error
 // as often as Gaussian statistics say, and the errors grow with run-to-run scatter.
 #include "vibrobed/analysis/fit.hpp"
+#include "vibrobed/analysis/results_store.hpp"
+#include "vibrobed/analysis/store_fit.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/core/rng.hpp"
 
@@ -186,4 +188,22 @@ TEST(CollapseFit, RejectsCollinearVariables) {
     EXPECT_THROW((void)fit_collapse(std::vector<double>{1, 2, 4}, std::vector<double>{1, 3, 2},
                                     std::vector<double>{1, 2, 3}),
                  InputError);
+}
+
+// Axis labels of `vibrobed plot`: the SI unit of summary fields, their errors, derived
+// parameters (as `vibrobed check` lists them) and scenario keys; bare names otherwise.
+TEST(QuantityUnits, SummaryFieldsDerivedParametersAndScenarioKeysCarryTheirUnits) {
+    for (const auto& c : store_columns) EXPECT_TRUE(quantity_unit(c.name).has_value()) << c.name;
+    EXPECT_EQ(quantity_label("delta_h"), "delta_h [m]");
+    EXPECT_EQ(quantity_label("delta_h_error"), "delta_h_error [m]");
+    EXPECT_EQ(quantity_label("A0_omega"), "A0_omega [m/s]");
+    EXPECT_EQ(quantity_label("drive.frequency"), "drive.frequency [1/s]");
+    EXPECT_EQ(quantity_label("scenario.drive.frequency"), "scenario.drive.frequency [1/s]");
+    EXPECT_EQ(quantity_label("derived.stiffness_per_mass"), "derived.stiffness_per_mass [1/s^2]");
+    EXPECT_EQ(quantity_label("derived.bead_mass"), "derived.bead_mass [kg]");
+    EXPECT_EQ(quantity_label("alpha"), "alpha");        // dimensionless
+    EXPECT_EQ(quantity_unit("drive.acceleration"), "1");
+    EXPECT_FALSE(quantity_unit("delta_h / X").has_value()); // an SQL expression
+    EXPECT_FALSE(quantity_unit("derived.nosuch").has_value());
+    EXPECT_EQ(quantity_label("diagnostics.steps"), "diagnostics.steps");
 }

@@ -3,10 +3,12 @@
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/io/summary.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>
 #include <optional>
+#include <string_view>
 
 namespace vibrobed {
 namespace {
@@ -40,6 +42,65 @@ std::optional<std::string> store_quantity_sql(const std::string& name) {
                        "json_extract(params_json, '$.\"{0}\"'), "
                        "json_extract(scenario_json, '$.{0}'))",
                        name);
+}
+
+std::optional<std::string> quantity_unit(const std::string& name) {
+    // Summary fields and scenario keys by unit. Errors have their quantity's unit.
+    static const std::vector<std::pair<std::string, std::vector<std::string>>> by_unit = {
+        {"m",
+         {"h_cm_phase0", "h_cm_mean", "h_cm0", "delta_h", "delta_h_mean", "max_overlap",
+          "drive.amplitude", "particles.diameter", "box.width", "box.depth", "box.radius", "box.height", "md.skin", "ed.grid_height"}},
+        {"m/s",
+         {"A0_omega", "particles.initial_speed", "contact.reference_speed", "ed.resting_speed"}},
+        {"m/s^2", {"gravity.g"}},
+        {"m^2/s^2", {"mean_square_speed"}},
+        {"s",
+         {"t_ev", "measured_time", "wall_seconds", "contact.contact_time", "md.timestep",
+          "run.cycle_period"}},
+        {"1/s",
+         {"mean_spin", "spin_rms", "drive.frequency", "contact.damping",
+          "contact.tangential_damping"}},
+        {"1/s^2", {"contact.stiffness_per_mass"}},
+        {"J",
+         {"kinetic_energy", "potential_energy", "elastic_energy", "rotational_energy",
+          "translational_temperature", "rotational_temperature"}},
+        {"kg/m^3", {"particles.density"}},
+        {"Pa", {"contact.youngs_modulus", "contact.wall_youngs_modulus"}},
+        {"1",
+         {"alpha", "X", "n_b", "sigma", "sigma_paper_estimate", "max_overlap_over_d",
+          "temperature_ratio", "samples", "drive.acceleration",
+          "particles.count", "particles.polydispersity", "particles.inertia_factor",
+          "particles.random_height_factor", "contact.restitution", "contact.wall_restitution",
+          "contact.poisson_ratio", "contact.wall_poisson_ratio", "contact.friction",
+          "contact.wall_friction", "contact.tangential_stiffness_ratio",
+          "ed.tangential_restitution", "ed.wall_tangential_restitution", "dimension", "seed",
+          "run.transient_cycles", "run.measure_cycles", "run.samples_per_cycle"}},
+    };
+    // derived.*: the units of `vibrobed check`'s table (k_t is N/m or Pa by the law: left
+    // out).
+    if (name.starts_with("derived.")) {
+        DerivedParameters d;
+        d.spring.emplace();
+        d.hertz.emplace();
+        d.friction.emplace();
+        d.md.emplace();
+        for (const auto& row : derived_rows(d))
+            if (name.substr(8) == row.name && name != "derived.tangential_stiffness")
+                return std::string(row.unit);
+        return std::nullopt;
+    }
+    const std::string_view suffix = "_error", scenario = "scenario.";
+    std::string base = name.ends_with(suffix) ? name.substr(0, name.size() - suffix.size()) : name;
+    if (base.starts_with(scenario)) base.erase(0, scenario.size()); // summary.json's scenario
+    for (const auto& [unit, names] : by_unit)
+        for (const auto& n : names)
+            if (n == base) return unit;
+    return std::nullopt;
+}
+
+std::string quantity_label(const std::string& name) {
+    const auto unit = quantity_unit(name);
+    return unit && *unit != "1" ? fmt::format("{} [{}]", name, *unit) : name;
 }
 
 StoreFit fit_store(const StoreFitRequest& a) {

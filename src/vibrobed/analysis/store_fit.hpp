@@ -26,6 +26,16 @@ namespace vibrobed {
 /// for any other text.
 [[nodiscard]] std::optional<std::string> store_quantity_sql(const std::string& name);
 
+/// The SI unit of a quantity a store can be asked for (summary.json fields as docs/FORMATS.md
+/// lists them, derived parameters, scenario keys as docs/scenario.md lists them): "m",
+/// "m/s", "1" for dimensionless ones; none for a name it does not know (an SQL expression,
+/// a diagnostics counter).
+[[nodiscard]] std::optional<std::string> quantity_unit(const std::string& name);
+
+/// An axis label: the name and its unit in brackets ("delta_h [m]"), the bare name for a
+/// dimensionless quantity or one of unknown unit.
+[[nodiscard]] std::string quantity_label(const std::string& name);
+
 struct StoreFitRequest {
     /// The sweep directory (its store is DIR/sweep.sqlite unless store is given).
     std::string dir;
