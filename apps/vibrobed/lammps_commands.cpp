@@ -77,6 +77,7 @@ int cmd_import(const ImportArgs& a) {
 
 int run_on_lammps(const RunConfig& config, const std::string& out_dir) {
     check_lammps_export(config);
+    check_lammps_programs(config.lammps);
     prepare_output_directory(out_dir);
     const LammpsImport run = run_lammps(config, (fs::path(out_dir) / "lammps").string());
     write_lammps_results(run, out_dir);

@@ -532,6 +532,20 @@ TEST(LammpsRun, MissingExecutableIsAnInputErrorNamingTheKey) {
     } catch (const InputError& e) {
         EXPECT_EQ(e.key().value_or(""), "lammps.executable") << e.what();
     }
+    // Checked before the deck is written: nothing is left behind.
+    EXPECT_FALSE(std::filesystem::exists(dir));
+    c.lammps.ranks = 2;
+    c.lammps.mpirun = "no-such-mpi-launcher --oversubscribe";
+    try {
+        (void)run_lammps(c, dir.string());
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.key().value_or(""), "lammps.mpirun") << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir));
+    EXPECT_THROW(check_lammps_programs(c.lammps), InputError);
+    c.lammps.mpirun = "sh"; // any program on PATH
+    EXPECT_NO_THROW(check_lammps_programs(c.lammps));
     std::filesystem::remove_all(dir);
 }
 

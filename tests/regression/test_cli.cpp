@@ -71,6 +71,18 @@ TEST_F(Cli, ExistingOutputIsNeverOverwritten) {
     EXPECT_EQ(slurp(dir_ / "out" / "summary.json"), "precious");
 }
 
+// A LAMMPS that cannot be started is bad input found before anything is written: the retry
+// with the right executable can use the same --out.
+TEST_F(Cli, AMissingLammpsLeavesNoOutputDirectory) {
+    const auto sc = write("bed.toml", kSmallBed);
+    const auto r = run("run " + sc.string() +
+                       " --engine lammps --set lammps.executable='\"no-such-lammps-binary\"' --out " +
+                       (dir_ / "lx").string());
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("lammps.executable"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "lx"));
+}
+
 TEST_F(Cli, CheckPrintsDerivedParameters) {
     const auto sc = write("bed.toml", kSmallBed);
     const auto r = run("check " + sc.string() + " --json");

@@ -2,10 +2,12 @@
 
 #include "vibrobed/core/error.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <fcntl.h>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
@@ -81,6 +83,38 @@ std::vector<char*> pointers(std::vector<std::string>& v) {
     return out;
 }
 
+/// Whether `name` is an executable file, looked up on PATH unless it holds a '/' (as
+/// posix_spawnp does).
+bool findable_program(const std::string& name) {
+    const auto executable = [](const fs::path& p) {
+        std::error_code ec;
+        return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
+    };
+    if (name.empty()) return false;
+    if (name.find('/') != std::string::npos) return executable(name);
+    const char* path = std::getenv("PATH");
+    const std::string dirs = path ? path : "/usr/bin:/bin";
+    for (std::size_t a = 0; a <= dirs.size();) {
+        const std::size_t b = std::min(dirs.find(':', a), dirs.size());
+        const std::string d = dirs.substr(a, b - a);
+        if (executable(fs::path(d.empty() ? "." : d) / name)) return true;
+        a = b + 1;
+    }
+    return false;
+}
+
+InputError unstartable(const LammpsOptions& o, const std::string& why) {
+    if (o.ranks > 1)
+        return InputError("lammps.mpirun", "\"" + o.mpirun + "\"",
+                          fmt::format("cannot be started ({}); install openmpi-bin or name the "
+                                      "MPI launcher",
+                                      why));
+    return InputError("lammps.executable", "\"" + o.executable + "\"",
+                      fmt::format("cannot be started ({}); install LAMMPS (Debian: lammps) or "
+                                  "name its executable",
+                                  why));
+}
+
 /// Starts the command in dir, in a process group of its own; returns its pid. Throws
 /// InputError naming the key when the program cannot be started.
 pid_t start(std::vector<std::string> argv, const fs::path& dir, const LammpsOptions& o) {
@@ -104,17 +138,7 @@ pid_t start(std::vector<std::string> argv, const fs::path& dir, const LammpsOpti
     const int rc = posix_spawnp(&pid, args[0], &actions, &attr, args.data(), envp.data());
     posix_spawn_file_actions_destroy(&actions);
     posix_spawnattr_destroy(&attr);
-    if (rc != 0) {
-        if (mpi)
-            throw InputError("lammps.mpirun", "\"" + o.mpirun + "\"",
-                             fmt::format("cannot be started ({}); install openmpi-bin or name "
-                                         "the MPI launcher",
-                                         std::strerror(rc)));
-        throw InputError("lammps.executable", "\"" + o.executable + "\"",
-                         fmt::format("cannot be started ({}); install LAMMPS (Debian: lammps) "
-                                     "or name its executable",
-                                     std::strerror(rc)));
-    }
+    if (rc != 0) throw unstartable(o, std::strerror(rc));
     return pid;
 }
 
@@ -140,6 +164,14 @@ int wait_for(pid_t pid, const CancelToken* cancel) {
 
 } // namespace
 
+void check_lammps_programs(const LammpsOptions& o) {
+    // With ranks > 1 the launcher starts the executable on every rank; only the launcher
+    // is looked up here (the executable may live on the compute nodes only).
+    const auto argv = lammps_command(o);
+    if (argv.empty() || !findable_program(argv.front()))
+        throw unstartable(o, "not an executable file on PATH");
+}
+
 std::vector<std::string> lammps_command(const LammpsOptions& o) {
     std::vector<std::string> argv;
     if (o.ranks > 1) {
@@ -158,6 +190,7 @@ LammpsImport run_lammps(const RunConfig& config, const std::string& work_dir,
                         const CancelToken* cancel) {
     const auto begin = std::chrono::steady_clock::now();
     const LammpsDeck deck = make_lammps_deck(config);
+    check_lammps_programs(config.lammps);
     const fs::path dir(work_dir);
     write_lammps_deck(deck, work_dir);
     // Outputs of an earlier run in this directory must not be read as this run's.

@@ -14,6 +14,11 @@ namespace vibrobed {
 /// after `mpirun -np N` (split at spaces) when config.lammps.ranks > 1.
 [[nodiscard]] std::vector<std::string> lammps_command(const LammpsOptions& options);
 
+/// Throws InputError naming lammps.mpirun (ranks > 1) or lammps.executable when that program
+/// is not an executable file, looked up on PATH as the launch does: checked before a run
+/// writes anything, so that a missing LAMMPS leaves no directory behind.
+void check_lammps_programs(const LammpsOptions& options);
+
 /// Exports config into work_dir (created if needed; the files of an earlier run there are
 /// replaced), runs LAMMPS and imports the result. Throws InputError for what LAMMPS cannot
 /// express and for a launcher or executable that cannot be started (before anything runs,
