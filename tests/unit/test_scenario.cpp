@@ -118,6 +118,15 @@ TEST(ScenarioToml, MinimalFileResolvesDrive) {
     EXPECT_DOUBLE_EQ(c.period(), 1.0 / 40.0);
 }
 
+// acceleration = 0 with a frequency is a resting plate, as amplitude = 0 is.
+TEST(ScenarioToml, ZeroAccelerationIsARestingPlate) {
+    const auto c = parse_scenario(kMinimal, ".", {"drive.acceleration=0.0"});
+    EXPECT_EQ(c.scenario.drive.amplitude, 0.0);
+    EXPECT_EQ(c.scenario.drive.frequency, 40.0);
+    EXPECT_FALSE(c.scenario.drive.moving());
+    EXPECT_DOUBLE_EQ(c.period(), 1.0 / 40.0);
+}
+
 TEST(ScenarioToml, StiffnessFormResolvesToEpsilonAndContactTime) {
     std::string t = kMinimal;
     t.replace(t.find("restitution = 0.92\ncontact_time = 7e-5"),

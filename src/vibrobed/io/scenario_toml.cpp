@@ -372,12 +372,13 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
             s.drive = {0.0, 0.0};
         }
         // The derived drive must be ordinary numbers: A0 and f normal and positive (or A0 = 0
-        // as given), the plate's peak speed A0 omega and acceleration A0 omega^2 finite. The
+        // as given, directly or as acceleration = 0 with a frequency), the plate's peak speed A0 omega and acceleration A0 omega^2 finite. The
         // error names the given key farthest from an ordinary value (A0 ~ 1 mm, f ~ 50 Hz,
         // alpha ~ 5, g ~ 9.81 m/s^2), and the message all of them.
         if (s.drive.frequency > 0.0) {
             const auto& d = s.drive;
-            const bool amp_ok = std::isnormal(d.amplitude) || (A && *A == 0.0);
+            const bool amp_ok =
+                std::isnormal(d.amplitude) || (A && *A == 0.0) || (alpha && *alpha == 0.0);
             const bool ok = amp_ok && std::isnormal(d.frequency) && std::isfinite(d.max_speed()) &&
                             std::isfinite(d.max_acceleration()) &&
                             (d.amplitude == 0.0 || std::isnormal(d.max_acceleration()));
