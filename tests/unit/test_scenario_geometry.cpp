@@ -130,6 +130,10 @@ TEST(ScenarioGeometry, BadGeometryIsRefusedNamingTheKey) {
         {bed3("shape = \"cylinder\"\nradius = 6e-3\nsides = \"walls\""), {}, "box.sides"},
         {bed3("shape = \"cylinder\""), {}, "box.radius"}, // no radius
         {bed3("depth = 5e-3"), {}, "box.width"},          // no width
+        // Floors that hold no hexagonal layer (n_b of h_cm0 zero or meaningless).
+        {bed3("shape = \"cylinder\"\nradius = 0.6e-3"), {}, "box.radius"},
+        {bed3("width = 1.5e-3"), {}, "box.width"},
+        {bed3("width = 8e-3\ndepth = 1.2e-3"), {}, "box.depth"},
         {kBed2, {"dimension=4"}, "dimension"},
     };
     for (const auto& c : cases) {

@@ -100,6 +100,25 @@ std::vector<InputError> Scenario::problems() const {
                                 "triangular packing, and Eq. 14's n_b = L/d0 - 1/2 is "
                                 "meaningless",
                                 num(2.0 * dmax)));
+            // In 3D between walls the same holds across each horizontal extent: a floor
+            // narrower than two diameters holds no hexagonal layer, and n_b (the corrected
+            // floor area over A1) drops to zero or below (a tube of one diameter: n_b = 0,
+            // h_cm0 undefined; just above it a resting height many times the true one).
+            if (dim == 3 && box.cylinder() && box.radius < dmax)
+                bad("box.radius", num(box.radius),
+                    fmt::format("must be at least one bead diameter (d_max = {} m): a narrower "
+                                "tube holds no hexagonal layer, and n_b = pi (R - d0/2)^2 / A1 "
+                                "of h_cm0 is meaningless",
+                                num(dmax)));
+            if (dim == 3 && !box.cylinder() && !box.periodic_sides())
+                for (const auto& [key, v] : {std::pair{"box.width", box.width},
+                                             std::pair{"box.depth", box.depth_or_width()}})
+                    if (v < 2.0 * dmax && (key[4] == 'w' || box.depth > 0.0))
+                        bad(key, num(v),
+                            fmt::format("between side walls in 3D it must be at least two bead "
+                                        "diameters (2 d_max = {} m): a narrower floor holds no "
+                                        "hexagonal layer, and its n_b of h_cm0 is meaningless",
+                                        num(2.0 * dmax)));
         }
     }
     if (!(gravity >= 0.0 && std::isfinite(gravity)))
