@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -366,7 +367,15 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                                          option, *name, dir));
     if (n == 0) throw InputError(fmt::format("plot {}: no stored run has both {} and {}{}", dir, x, y,
                                              linear ? "" : " > 0 (log axes)"));
-    if (out.empty()) out = (fs::path(dir) / fmt::format("plot-{}-vs-{}", y, x)).string();
+    if (out.empty()) {
+        // The names as a file name: an SQL expression ("delta_h / A0_omega") may hold '/',
+        // spaces or quotes; anything but letters, digits, '.', '-' and '_' becomes '_'.
+        std::string name = fmt::format("plot-{}-vs-{}", y, x);
+        for (char& ch : name)
+            if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '-' && ch != '_')
+                ch = '_';
+        out = (fs::path(dir) / name).string();
+    }
     draw_figure({{"panels", {panel}}, {"width", 5.5}, {"height", 4.2}}, out);
     std::cout << fmt::format("{} points: {}.png, {}.svg\n", n, out, out);
     return 0;

@@ -11,6 +11,7 @@
 #include "vibrobed/ed/ed_engine.hpp"
 #endif
 
+#include <cmath>
 #include <fmt/format.h>
 #include <memory>
 #include <variant>
@@ -23,6 +24,10 @@ namespace {
 class PyEngine {
   public:
     explicit PyEngine(const Scenario& scenario) : config_(scenario.config()) {
+        if (config_.engine == EngineKind::lammps)
+            throw InputError("engine", "\"lammps\"",
+                             "vibrobed.Engine steps vibrobed's own engines, \"md\" or \"ed\"; "
+                             "vibrobed.run runs a scenario on LAMMPS");
         preflight(config_);
         with_dimension(config_.scenario.dim, [&](auto d) {
             constexpr int D = decltype(d)::value;
@@ -69,9 +74,9 @@ class PyEngine {
                 else return 0.0;
             },
             engine_);
-        if (!(t >= time() - slack))
+        if (!(t >= time() - slack) || !std::isfinite(t))
             throw InputError("t", fmt::format("{}", t),
-                             fmt::format("must be >= the engine's time {} [s]", time()));
+                             fmt::format("must be finite and >= the engine's time {} [s]", time()));
         if (t < time()) return;
         const double chunk = config_.period();
         Interruptible interrupt;

@@ -201,7 +201,11 @@ plate's mean position.)")
     m.def("kinetic_energy", [](const PySnapshot& s) { return s.visit([](const auto& x) { return kinetic_energy(x); }); },
           py::arg("snapshot"), "E_kin = sum m v^2/2 [J].");
     m.def("potential_energy",
-          [](const PySnapshot& s, double g) { return s.visit([&](const auto& x) { return potential_energy(x, g); }); },
+          [](const PySnapshot& s, double g) {
+              if (!(g >= 0.0 && std::isfinite(g)))
+                  throw InputError("g", fmt::format("{}", g), "must be finite and >= 0 [m/s^2]");
+              return s.visit([&](const auto& x) { return potential_energy(x, g); });
+          },
           py::arg("snapshot"), py::arg("g") = 9.81,
           "E_pot = sum m g z [J], z from the plate's mean position.");
     m.def("rotational_energy",
@@ -213,7 +217,17 @@ plate's mean position.)")
 centres), rho [1/m] (sum rho dh = 1), h_over_hcm, rho_over_rho0 (rho0 = 1/h_cm), and
 outside_fraction. bins equal bins over [0, max_height); max_height None: up to the top of
 the highest bead.)");
-    m.def("resting_height", [](double n, double n_b, double d0) { return resting_com_height(n, n_b, d0); },
+    m.def("resting_height",
+          [](double n, double n_b, double d0) {
+              if (!(n >= 1.0 && std::isfinite(n)))
+                  throw InputError("n", fmt::format("{}", n), "must be finite and >= 1 (beads)");
+              if (!(n_b > 0.0 && std::isfinite(n_b)))
+                  throw InputError("n_b", fmt::format("{}", n_b),
+                                   "must be finite and > 0 (beads per layer)");
+              if (!(d0 > 0.0 && std::isfinite(d0)))
+                  throw InputError("d0", fmt::format("{}", d0), "must be finite and > 0 [m]");
+              return resting_com_height(n, n_b, d0);
+          },
           py::arg("n"), py::arg("n_b"), py::arg("d0"),
           "h_cm0 [m] of N beads of diameter d0 [m] with n_b beads per layer (Eq. 14).");
 }

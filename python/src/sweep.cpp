@@ -59,8 +59,12 @@ py::dict report_dict(const SweepReport& r, const std::string& out) {
     d["already_done"] = r.already_done;
     d["recovered"] = r.recovered;
     d["ran"] = r.ran;
+    d["resumed"] = r.resumed;
     d["failed"] = r.failed;
+    d["elsewhere"] = r.elsewhere;
+    d["jobs"] = r.jobs;
     d["failures"] = py::cast(r.failures);
+    d["failure_kinds"] = py::cast(r.failure_kinds);
     return d;
 }
 

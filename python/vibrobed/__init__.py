@@ -80,8 +80,11 @@ def sweep(spec, jobs=0, out=None, progress=True):
             dict). An existing one is resumed: stored runs are not repeated.
         progress: True: a bar on stderr; a callable: ``progress(done, total, failed)``.
 
-    Returns a dict: out, planned, already_done, recovered, ran, failed, failures (run id:
-    message, for runs that broke down; the others are stored). Read the results with
+    Returns a dict: out, planned, already_done, recovered (complete run directories
+    committed before running), ran, resumed (of those, continued from a checkpoint), failed,
+    elsewhere (runs another process holds or finished meanwhile: left to it), jobs (workers
+    used), failures (run id: message, for runs that broke down; the others are stored) and
+    failure_kinds ("simulation" or "input", in the same order). Read the results with
     ``load_sweep(out)`` and fit them with ``fit(out)``. Ctrl-C stops the runs in progress
     (KeyboardInterrupt); finished runs stay in the store.
     """

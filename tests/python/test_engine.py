@@ -72,6 +72,27 @@ def test_advance_backwards_is_an_error(bed_file):
     with pytest.raises(vibrobed.ScenarioError) as info:
         e.advance_to(0.01)
     assert info.value.key == "t"
+    # Infinity would never return.
+    with pytest.raises(vibrobed.ScenarioError) as info:
+        e.advance_to(float("inf"))
+    assert info.value.key == "t"
+
+
+def test_bad_arguments_are_scenario_errors(bed_file):
+    # An Engine steps vibrobed's engines: a LAMMPS scenario is not silently run by ED.
+    with pytest.raises(vibrobed.ScenarioError) as info:
+        vibrobed.Engine(vibrobed.Scenario.load(bed_file).set("engine", "lammps"))
+    assert info.value.key == "engine"
+    s = vibrobed.Engine(bed_file).snapshot()
+    for g in (float("nan"), -1.0):
+        with pytest.raises(vibrobed.ScenarioError) as info:
+            vibrobed.potential_energy(s, g=g)
+        assert info.value.key == "g"
+    for args, key in (((10, 0, 1e-3), "n_b"), ((-10, 5, 1e-3), "n"),
+                      ((10, 4.5, float("nan")), "d0")):
+        with pytest.raises(vibrobed.ScenarioError) as info:
+            vibrobed.resting_height(*args)
+        assert info.value.key == key
 
 
 BED_3D = """seed = 5

@@ -20,6 +20,8 @@ def small_sweep(tmp_path, **extra):
 def test_sweep_load_and_fit_agree_with_the_cli(tmp_path):
     report = vibrobed.sweep(small_sweep(tmp_path), jobs=2, out=tmp_path / "sw", progress=False)
     assert report["planned"] == 4 and report["ran"] == 4 and report["failed"] == 0
+    assert report["resumed"] == 0 and report["elsewhere"] == 0 and report["recovered"] == 0
+    assert report["jobs"] >= 1 and report["failure_kinds"] == []
     runs = vibrobed.load_sweep(tmp_path / "sw")
     assert len(runs["run_id"]) == 4
     assert isinstance(runs["delta_h"], np.ndarray) and runs["delta_h"].dtype == float

@@ -141,4 +141,9 @@ TEST_F(InputErrors, PlotAndFitBlameTheOptionThatIsWrong) {
     // (Unweighted: 4 measured cycles give no usable error bars.)
     r = cli("fit " + p("sw") + " --y-error none --where \"engine = 'md'\" --json");
     EXPECT_EQ(r.status, 0) << r.err;
+    // An SQL expression as the quantity (docs/sweeps.md's example) names the default file
+    // without its '/' (was "internal error: cannot write sw/plot-delta_h / A0_omega-...").
+    r = cli("plot " + p("sw") + " --x A0_omega --y 'delta_h / A0_omega'");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(fs::exists(fs::path(p("sw")) / "plot-delta_h___A0_omega-vs-A0_omega.png")) << r.out;
 }
