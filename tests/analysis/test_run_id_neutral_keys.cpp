@@ -113,9 +113,10 @@ TEST(RunIdNeutralKeys, ThreadCountDoesNotChangeTheId) {
     EXPECT_EQ(id, id_of({"run.threads=1"}));
     EXPECT_EQ(id, id_of({"run.threads=0"}));
     EXPECT_EQ(id, id_of({"run.threads=8"}));
-    // Not given: absent from the resolved scenario; given: recorded there.
+    // Never in the resolved scenario (so a run's files are the same bytes with any count);
+    // the configuration keeps it.
     EXPECT_FALSE(resolved_json(parse_scenario(kBed))["run"].contains("threads"));
-    EXPECT_EQ(resolved_json(parse_scenario(kBed, ".", {"run.threads=3"}))["run"]["threads"], 3);
+    EXPECT_FALSE(resolved_json(parse_scenario(kBed, ".", {"run.threads=3"}))["run"].contains("threads"));
     EXPECT_EQ(parse_scenario(kBed, ".", {"run.threads=3"}).run.threads, 3u);
     EXPECT_FALSE(parse_scenario(kBed).run.threads.has_value());
     try {

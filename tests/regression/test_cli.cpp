@@ -268,11 +268,11 @@ TEST_F(Cli, ThreadsOptionSetsRunThreadsAndChangesNoResult) {
     ASSERT_EQ(b.status, 0) << b.err;
     auto ja = without_timings(nlohmann::json::parse(slurp(dir_ / "a" / "summary.json")));
     auto jb = without_timings(nlohmann::json::parse(slurp(dir_ / "b" / "summary.json")));
-    EXPECT_EQ(ja["scenario"]["run"]["threads"], 2);
-    EXPECT_EQ(jb["scenario"]["run"]["threads"], 1);
-    ja["scenario"]["run"].erase("threads");
-    jb["scenario"]["run"].erase("threads");
+    // The thread count is not in the resolved scenario: the files are the same bytes.
+    EXPECT_FALSE(ja["scenario"]["run"].contains("threads"));
     EXPECT_EQ(ja.dump(), jb.dump());
+    for (const char* f : {"final.csv", "profile.csv", "timeseries.csv"})
+        EXPECT_EQ(slurp(dir_ / "a" / f), slurp(dir_ / "b" / f)) << f;
     const auto bad = run("run " + sc.string() + " --threads -1 --out " + (dir_ / "c").string());
     EXPECT_EQ(bad.status, 2);
     EXPECT_NE(bad.err.find("run.threads = -1"), std::string::npos) << bad.err;

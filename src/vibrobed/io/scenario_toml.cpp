@@ -730,7 +730,9 @@ nlohmann::json resolved_json(const RunConfig& c) {
                 {"measure_cycles", c.run.measure_cycles},
                 {"samples_per_cycle", c.run.samples_per_cycle}};
     if (!(s.drive.frequency > 0.0)) j["run"]["cycle_period"] = c.run.cycle_period;
-    if (c.run.threads) j["run"]["threads"] = *c.run.threads;
+    // run.threads is not part of the resolved scenario: it changes no result (MD's sums have
+    // a fixed order), so the files of a run (their scenario header lines, summary.json) are
+    // the same bytes with any thread count, as run ids are.
     j["output"] = {{"profile_bins", c.output.profile_bins},
                    {"profile_phases", c.output.profile_all_phases ? "all" : "zero"},
                    {"snapshot_interval", c.output.snapshot_interval},
