@@ -126,3 +126,19 @@ TEST(RunIdNeutralKeys, ThreadCountDoesNotChangeTheId) {
         EXPECT_NE(std::string(e.what()).find("run.threads = -1"), std::string::npos) << e.what();
     }
 }
+
+// A state CSV enters the id by its digest, not its path: the same file named from another
+// directory or absolutely is the same run; another file content is another run.
+TEST(RunIdNeutralKeys, AStateCsvEntersByItsDigestNotItsPath) {
+    nlohmann::json s = resolved_json(parse_scenario(kBed));
+    const nlohmann::json digest = {{"particles.initial", "fnv1a64:0123456789abcdef"}};
+    s["particles"]["initial"] = "init.csv";
+    const std::string id = make_run_id(s, "md", "1", digest);
+    s["particles"]["initial"] = "/somewhere/else/csv/init.csv";
+    EXPECT_EQ(make_run_id(s, "md", "1", digest), id);
+    EXPECT_NE(make_run_id(s, "md", "1", {{"particles.initial", "fnv1a64:fedcba9876543210"}}), id);
+    // Without a file the scenario is hashed as before.
+    const nlohmann::json lattice = resolved_json(parse_scenario(kBed));
+    EXPECT_EQ(run_id_text(lattice, "md", "1", nlohmann::json::object()).find("\"file\""),
+              std::string::npos);
+}

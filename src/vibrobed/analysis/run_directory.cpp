@@ -99,9 +99,13 @@ std::optional<RunRecord> read_run_directory(const std::string& run_dir) {
     r.timeseries_csv = slurp(dir / "timeseries.csv").value_or("");
     r.final_csv = slurp(dir / "final.csv").value_or("");
     const std::string expect = make_run_id(r.scenario, r.engine, r.version, r.inputs);
-    if (r.run_id != expect || dir.filename().string() != expect)
+    if (r.run_id != expect)
         throw InputError(fmt::format("{}: run_id = \"{}\" but its statepoint hashes to \"{}\"",
                                      run_dir, r.run_id, expect));
+    if (dir.filename().string() != expect)
+        throw InputError(fmt::format("{}: the directory is named \"{}\" but holds run \"{}\" "
+                                     "(renamed?)",
+                                     run_dir, dir.filename().string(), expect));
     return r;
 }
 

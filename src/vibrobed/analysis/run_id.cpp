@@ -25,7 +25,15 @@ nlohmann::json run_id_scenario(const nlohmann::json& resolved_scenario) {
 std::string run_id_text(const nlohmann::json& resolved_scenario, std::string_view engine,
                         std::string_view version, const nlohmann::json& inputs) {
     // nlohmann::json objects are std::map-ordered, so dump() is canonical.
-    std::string text = run_id_scenario(resolved_scenario).dump();
+    nlohmann::json scenario = run_id_scenario(resolved_scenario);
+    // A state CSV enters by its digest (below), not by its path: the same file named
+    // relative to another directory, or absolutely (as Slurm tasks name the sweep file), is
+    // the same run.
+    if (inputs.is_object() && inputs.contains("particles.initial") && scenario.is_object() &&
+        scenario.contains("particles") && scenario["particles"].is_object() &&
+        scenario["particles"].contains("initial"))
+        scenario["particles"]["initial"] = "file";
+    std::string text = scenario.dump();
     text += '\n';
     text += engine;
     text += '\n';
