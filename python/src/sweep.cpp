@@ -8,6 +8,7 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <atomic>
@@ -20,8 +21,28 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The axis keys of a dict's "vary" in the dict's order, flattened as the sweep file's
+/// tables are ("drive": {"frequency": [...]} is "drive.frequency"); a dict with range, log
+/// or count is a range, not a table.
+void vary_order(const py::handle& node, const std::string& prefix, std::vector<std::string>& out) {
+    if (!py::isinstance<py::dict>(node)) {
+        out.push_back(prefix);
+        return;
+    }
+    const auto d = node.cast<py::dict>();
+    if (d.contains("range") || d.contains("log") || d.contains("count")) {
+        out.push_back(prefix);
+        return;
+    }
+    for (const auto& [k, v] : d) {
+        const auto key = k.cast<std::string>();
+        vary_order(v, prefix.empty() ? key : prefix + "." + key, out);
+    }
+}
+
 /// A sweep from a path or a dict with the keys of a sweep file (docs/sweeps.md); the dict's
-/// base may be a path, a Scenario or a scenario dict.
+/// base may be a path, a Scenario or a scenario dict. Axes are combined in the dict's order
+/// (the last varying fastest), as a file's are in file order.
 SweepSpec spec_from(const py::handle& arg) {
     if (!py::isinstance<py::dict>(arg)) return load_sweep_file(to_json(arg).get<std::string>());
     py::dict d = arg.cast<py::dict>();
@@ -44,6 +65,14 @@ SweepSpec spec_from(const py::handle& arg) {
     ScenarioDocument text;
     for (const auto& [k, v] : rest.items()) text.set(k, v);
     SweepSpec spec = parse_sweep(text.to_toml(), "<sweep dict>");
+    // The rendered TOML has its keys sorted; put the axes back in the dict's order.
+    std::vector<std::string> order;
+    if (d.contains("vary")) vary_order(d["vary"], "", order);
+    const auto rank = [&](const SweepAxis& a) {
+        return std::find(order.begin(), order.end(), a.key) - order.begin();
+    };
+    std::stable_sort(spec.vary.begin(), spec.vary.end(),
+                     [&](const SweepAxis& a, const SweepAxis& b) { return rank(a) < rank(b); });
     if (base_scenario) {
         spec.base = base_name;
         spec.base_document = base_scenario->document();

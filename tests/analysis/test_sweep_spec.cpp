@@ -84,6 +84,23 @@ TEST(SweepSpec, ProductExpandsEveryCombinationLastAxisFastest) {
     for (std::size_t k = 0; k < pts.size(); ++k) EXPECT_EQ(pts[k].index, k);
 }
 
+// Axes on one line (an inline table, which toml++ holds in key order) keep the file's
+// order too: here acceleration is written last, so it varies fastest.
+TEST(SweepSpec, AxesOfAnInlineTableKeepTheirFileOrder) {
+    const auto spec = parse(R"(
+[vary]
+drive = { frequency = [40.0, 50.0], acceleration = [5.0, 6.0] }
+)");
+    ASSERT_EQ(spec.vary.size(), 2u);
+    EXPECT_EQ(spec.vary[0].key, "drive.frequency");
+    EXPECT_EQ(spec.vary[1].key, "drive.acceleration");
+    const auto pts = expand_sweep(spec, EngineKind::md);
+    ASSERT_EQ(pts.size(), 4u);
+    EXPECT_EQ(pts[0].params["drive.acceleration"], 5.0);
+    EXPECT_EQ(pts[1].params["drive.acceleration"], 6.0);
+    EXPECT_EQ(pts[1].params["drive.frequency"], 40.0);
+}
+
 TEST(SweepSpec, ZipAdvancesAxesTogetherAndEnginesAreCrossed) {
     const auto spec = parse(R"(
 engines = ["md", "ed"]

@@ -72,6 +72,27 @@ def test_sweep_file_path_and_errors(tmp_path):
         vibrobed.load_sweep(tmp_path / "nothing")
 
 
+def test_a_dict_combines_its_axes_in_its_own_order(tmp_path):
+    # As a file in file order: the last axis (restitution) varies fastest, so both routes
+    # give every run the same point index.
+    (tmp_path / "bed.toml").write_text(SMALL_BED)
+    (tmp_path / "s.toml").write_text('base = "bed.toml"\n[set]\n"run.measure_cycles" = 4\n'
+                                     '[vary]\n"drive.acceleration" = [6.0, 8.0]\n'
+                                     '"contact.restitution" = [0.9, 0.95]\n')
+    vibrobed.sweep({"base": tmp_path / "bed.toml", "set": {"run.measure_cycles": 4},
+                    "vary": {"drive.acceleration": [6.0, 8.0],
+                             "contact.restitution": [0.9, 0.95]}},
+                   out=tmp_path / "d", progress=False)
+    runs = vibrobed.load_sweep(tmp_path / "d")
+    by_index = {int(i): (a, e) for i, a, e in zip(runs["point_index"], runs["drive.acceleration"],
+                                                  runs["contact.restitution"])}
+    assert by_index == {0: (6.0, 0.9), 1: (6.0, 0.95), 2: (8.0, 0.9), 3: (8.0, 0.95)}
+    cli_ids = [line.split()[0] for line in
+               cli("sweep", tmp_path / "s.toml", "--dry-run").stdout.splitlines()[:-1]]
+    order = np.argsort(runs["point_index"])
+    assert [runs["run_id"][k] for k in order] == cli_ids
+
+
 def test_dataframe_only_with_pandas(tmp_path):
     vibrobed.sweep(small_sweep(tmp_path), out=tmp_path / "sw", progress=False)
     try:

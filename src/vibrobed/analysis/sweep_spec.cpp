@@ -24,6 +24,7 @@ namespace vibrobed {
 namespace {
 
 std::size_t line_of(const toml::node& n) { return n.source().begin.line; }
+std::size_t column_of(const toml::node& n) { return n.source().begin.column; }
 
 std::string render(const toml::node& n) { return render_toml_value(n); }
 
@@ -171,7 +172,7 @@ void flatten_set(const Context& ctx, const toml::table& t, const std::string& pr
             ctx.fail(line_of(v), fmt::format("[set] {} = {}: must be a single value (lists "
                                              "belong in [vary])",
                                              key, render(v)));
-        spec.set.push_back({key, scalar_value(ctx, v, "[set] " + key), line_of(v)});
+        spec.set.push_back({key, scalar_value(ctx, v, "[set] " + key), line_of(v), column_of(v)});
     }
 }
 
@@ -186,10 +187,10 @@ void flatten_vary(const Context& ctx, const toml::table& t, const std::string& p
                 continue;
             }
             check_key(ctx, "vary", key, line_of(v), seen);
-            spec.vary.push_back({key, range_values(ctx, *sub, what), line_of(v)});
+            spec.vary.push_back({key, range_values(ctx, *sub, what), line_of(v), column_of(v)});
         } else if (auto arr = v.as_array()) {
             check_key(ctx, "vary", key, line_of(v), seen);
-            spec.vary.push_back({key, list_values(ctx, *arr, v, what), line_of(v)});
+            spec.vary.push_back({key, list_values(ctx, *arr, v, what), line_of(v), column_of(v)});
         } else
             ctx.fail(line_of(v), fmt::format("{} = {}: must be a list [v1, v2, ...] or "
                                              "{{ range = [a, b], count = n }} or "
@@ -336,11 +337,13 @@ SweepSpec parse_sweep(const std::string& text, const std::string& path) {
         if (!v->is_table()) ctx.fail(line_of(*v), fmt::format("vary = {}: must be a table [vary]", render(*v)));
         flatten_vary(ctx, *v->as_table(), "", spec, seen);
     }
-    // File order: the last axis varies fastest in a product.
-    std::stable_sort(spec.vary.begin(), spec.vary.end(),
-                     [](const SweepAxis& a, const SweepAxis& b) { return a.line < b.line; });
-    std::stable_sort(spec.set.begin(), spec.set.end(),
-                     [](const SweepSetting& a, const SweepSetting& b) { return a.line < b.line; });
+    // File order (by line, then by column within an inline table, which toml++ keeps in
+    // key order): the last axis varies fastest in a product.
+    const auto in_file_order = [](const auto& a, const auto& b) {
+        return std::pair(a.line, a.column) < std::pair(b.line, b.column);
+    };
+    std::stable_sort(spec.vary.begin(), spec.vary.end(), in_file_order);
+    std::stable_sort(spec.set.begin(), spec.set.end(), in_file_order);
     if (spec.zip && spec.vary.size() > 1) {
         const auto& first = spec.vary.front();
         for (const auto& a : spec.vary)

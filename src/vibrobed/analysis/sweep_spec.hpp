@@ -27,6 +27,8 @@ struct SweepAxis {
     std::vector<ParameterValue> values;
     /// Line of the key in the sweep file (1-based), for error messages.
     std::size_t line = 0;
+    /// Column of its value on that line (1-based): the order of axes in an inline table.
+    std::size_t column = 0;
 };
 
 /// A fixed override applied to every run.
@@ -34,6 +36,7 @@ struct SweepSetting {
     std::string key;
     ParameterValue value;
     std::size_t line = 0;
+    std::size_t column = 0;
 };
 
 struct SweepSpec {
