@@ -141,6 +141,10 @@ TEST_F(InputErrors, PlotAndFitBlameTheOptionThatIsWrong) {
     // (Unweighted: 4 measured cycles give no usable error bars.)
     r = cli("fit " + p("sw") + " --y-error none --where \"engine = 'md'\" --json");
     EXPECT_EQ(r.status, 0) << r.err;
+    // Text is not read as 0 (was "point 0: x = 0: must be > 0 on log axes").
+    r = cli("fit " + p("sw") + " --x engine");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("--x: a stored run has text there (\"md\")"), std::string::npos) << r.err;
     // An SQL expression as the quantity (docs/sweeps.md's example) names the default file
     // without its '/' (was "internal error: cannot write sw/plot-delta_h / A0_omega-...").
     r = cli("plot " + p("sw") + " --x A0_omega --y 'delta_h / A0_omega'");

@@ -342,7 +342,19 @@ ResultsStore::select_numbers(const std::vector<std::string>& expressions, const 
         std::vector<std::optional<double>> row;
         for (std::size_t c = 0; c < expressions.size(); ++c) {
             const int col = static_cast<int>(c);
-            if (sqlite3_column_type(st, col) == SQLITE_NULL)
+            const int type = sqlite3_column_type(st, col);
+            if (type == SQLITE_TEXT || type == SQLITE_BLOB) {
+                // Text is not a number (SQLite would read "md" as 0.0).
+                const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(st, col));
+                const std::string value = text ? text : "";
+                sqlite3_finalize(st);
+                const std::string label =
+                    c < labels.size() ? labels[c] : fmt::format("expression {}", c + 1);
+                throw InputError(fmt::format("{}: a stored run has text there (\"{}\"), not a "
+                                             "number",
+                                             label, value.substr(0, 40)));
+            }
+            if (type == SQLITE_NULL)
                 row.emplace_back();
             else
                 row.emplace_back(sqlite3_column_double(st, col));
