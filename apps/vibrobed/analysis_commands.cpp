@@ -271,10 +271,11 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action,
     sweep->add_option("--jobs,-j", sweep_args->jobs, "worker threads (default: all cores)")
         ->check(positive_count());
     sweep->add_option("--shard", sweep_args->shard, "run only shard i/n (points with index mod n == i)");
-    sweep->add_flag("--no-store", sweep_args->no_store,
-                    "write run directories only, not the SQLite store (cluster tasks)");
+    auto* no_store = sweep->add_flag("--no-store", sweep_args->no_store,
+                                     "write run directories only, not the SQLite store (cluster tasks)");
     sweep->add_option("--store", sweep_args->store, "store file (default DIR/sweep.sqlite)")
-        ->check(non_empty());
+        ->check(non_empty())
+        ->excludes(no_store);
     sweep->add_flag("--quiet", sweep_args->quiet, "no progress line");
     sweep->add_flag("--dry-run", sweep_args->dry_run, "validate and list the runs, run nothing");
     sweep->add_flag("--force", sweep_args->force,

@@ -141,6 +141,14 @@ TEST_F(InputErrors, PlotAndFitBlameTheOptionThatIsWrong) {
     // (Unweighted: 4 measured cycles give no usable error bars.)
     r = cli("fit " + p("sw") + " --y-error none --where \"engine = 'md'\" --json");
     EXPECT_EQ(r.status, 0) << r.err;
+    // A damaged store is named; --no-store with --store is refused before anything runs.
+    write("bad.sqlite", "not a database");
+    r = cli("fit " + p("sw") + " --store " + p("bad.sqlite"));
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("bad.sqlite: not a usable results store"), std::string::npos) << r.err;
+    r = cli("sweep " + sweep.string() + " --no-store --store " + p("x.sqlite") + " --out " + p("ns"));
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_FALSE(fs::exists(p("ns")));
     // Text is not read as 0 (was "point 0: x = 0: must be > 0 on log axes").
     r = cli("fit " + p("sw") + " --x engine");
     EXPECT_EQ(r.status, 2) << r.err;

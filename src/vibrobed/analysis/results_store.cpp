@@ -150,7 +150,11 @@ ResultsStore::ResultsStore(const std::string& path, Mode mode) : path_(path) {
     } catch (const std::exception& e) {
         sqlite3_close(db_);
         db_ = nullptr;
-        throw InputError(e.what());
+        const std::string what = e.what();
+        // Every message names the file (a damaged one fails in the first statement).
+        throw InputError(what.starts_with(path) ? what
+                                                : fmt::format("{}: not a usable results store ({})",
+                                                              path, what));
     }
 }
 
