@@ -77,7 +77,7 @@ std::string default_sweep_dir(const std::string& sweep_file) {
 int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     const SweepSpec spec = load_sweep_file(a.sweep_file);
     const ResourceLimits limits = default_limits(a.force);
-    std::vector<PlannedRun> plan = plan_sweep(spec, limits);
+    std::vector<PlannedRun> plan = plan_sweep(spec, limits, cancel);
     const std::size_t total = plan.size();
     std::string shard_note;
     if (!a.shard.empty()) {

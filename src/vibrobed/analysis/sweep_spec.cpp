@@ -416,7 +416,8 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec) {
     return plan_sweep(spec, default_limits());
 }
 
-std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& limits) {
+std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& limits,
+                                   const CancelToken* cancel) {
     // The size of the plan, before it is expanded: a product of long axes must not fill the
     // memory.
     const double points = sweep_point_count(spec);
@@ -471,6 +472,7 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& 
     std::vector<PlannedRun> plan;
     std::set<std::string> ids;
     for (auto& p : expand_sweep(spec, base_engine)) {
+        if (cancel && cancel->requested()) throw Cancelled(cancel->reason());
         PlannedRun r;
         try {
             r.config = load_base(p.overrides);

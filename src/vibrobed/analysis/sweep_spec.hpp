@@ -2,6 +2,7 @@
 // Sweep files (TOML, docs/sweeps.md): a base scenario, fixed overrides and parameter axes
 // (lists, linear and log-spaced ranges) combined as a product or zipped, times a list of
 // engines. Parsing, expansion into points and validation of every point before any run.
+#include "vibrobed/core/cancel.hpp"
 #include "vibrobed/io/run_config.hpp"
 #include "vibrobed/runner/preflight.hpp"
 #include "vibrobed/io/scenario_document.hpp"
@@ -126,8 +127,10 @@ inline constexpr double planned_point_bytes = 16.0 * 1024;
 /// Expands the sweep and validates every point (load_scenario_file + preflight with
 /// limits) before anything runs; points with the same run id are kept once (the first).
 /// The number of points is checked against the memory cap before the expansion. Throws
-/// InputError naming the sweep-file line of the offending key, or the point's parameters.
-std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& limits);
+/// InputError naming the sweep-file line of the offending key, or the point's parameters;
+/// Cancelled between points when cancel is set (a long plan stops on a signal).
+std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& limits,
+                                   const CancelToken* cancel = nullptr);
 std::vector<PlannedRun> plan_sweep(const SweepSpec& spec);
 
 /// Parses "i/n" (0 <= i < n) for --shard; throws InputError.
