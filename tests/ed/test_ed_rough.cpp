@@ -134,6 +134,36 @@ TEST(EdRough, TheTemperatureRatioIsAttractedToTheTheory) {
     }
 }
 
+// The paper's lattice start (rows touching wall to wall, with the ED play) with a constant
+// beta on beads and walls: the first impacts jam a bead between a wall and a neighbour,
+// where a constant beta without a Coulomb limit turned spin into normal motion without end
+// (1e13 events per bead and cycle within 1e-10 s, then "beads resting on each other").
+// Collisions closer than the TC window are smooth, so the jam decays as for smooth beads.
+TEST(EdRough, ConstantBetaFromTheLatticeStartDoesNotCollapse) {
+    for (const double beta : {0.3, -0.5}) {
+        Scenario s;
+        s.particles.count = 20;
+        s.particles.diameter = 1e-3;
+        s.box.width = 8e-3;
+        s.gravity = 9.81;
+        const double w = 2.0 * std::numbers::pi * 40.0;
+        s.drive = {10.0 * 9.81 / (w * w), 40.0};
+        s.contact = ContactSpec::linear(0.92, 0.96, 1e-4);
+        EdOptions o;
+        o.tangential_restitution = beta;
+        EdEngine<2> e(s, o, build_initial_state<2>(s, PackingOptions{.play = ed_lattice_play}));
+        EXPECT_NO_THROW(e.advance_to(10.0 / 40.0)) << "beta = " << beta;
+        const auto sn = e.snapshot();
+        double h = 0.0, spin2 = 0.0;
+        for (std::size_t k = 0; k < sn.position.size(); ++k) {
+            h += sn.position[k].z() / 20.0;
+            spin2 += sn.spin[k][0] * sn.spin[k][0];
+        }
+        EXPECT_GT(h, 2e-3) << "the bed is fluidised (h_cm0 = 1.6 mm)";
+        EXPECT_GT(spin2, 0.0) << "rough collisions spin the beads";
+    }
+}
+
 TEST(EdRough, SlidingBeadOnThePlateEndsRolling) {
     // ED's picture of a bead on the plate: it hops with the resting speed v_rest, and each
     // landing is a Walton collision (mu = 0.3, beta0 = 0.5). While it slides, every landing

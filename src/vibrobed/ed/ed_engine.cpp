@@ -752,6 +752,22 @@ template <int Dim> bool EdEngine<Dim>::tc_elastic(std::int32_t i, double t) cons
     return params_.use_tc && dt < params_.t_c && dt >= params_.tc_min_dt;
 }
 
+template <int Dim> bool EdEngine<Dim>::tc_jam(std::int32_t i, double t) const {
+    return params_.use_tc && t - state_.t_last[i] < params_.tc_min_dt;
+}
+
+template <int Dim>
+CollisionRule EdEngine<Dim>::rule_for(const CollisionRule& rule, bool jam) {
+    // A constant beta has no Coulomb limit: in a jam (collisions closer than the TC window,
+    // where the beads are in lasting contact) its tangential impulse stays finite as the
+    // normal one goes to zero, and a bead between a wall and a neighbour then turns spin
+    // into normal motion without end (an inelastic collapse the TC window never sees). Such
+    // collisions are smooth; Walton's rule limits itself (|J_t| <= mu J_n), docs/ed.md.
+    CollisionRule r = rule;
+    if (jam && r.tangential == TangentialRule::constant) r.tangential = TangentialRule::smooth;
+    return r;
+}
+
 template <int Dim> void EdEngine<Dim>::collide_pair(std::int32_t i, std::int32_t j, double t) {
     advance_bead(i, t);
     advance_bead(j, t);
@@ -769,7 +785,7 @@ template <int Dim> void EdEngine<Dim>::collide_pair(std::int32_t i, std::int32_t
         const Vec<Dim> nrm = dr * (1.0 / dist);
         const double q = params_.inertia_factor;
         const double mi = st.mass[i], mj = st.mass[j];
-        collide(params_.rules.pair, elastic, nrm,
+        collide(rule_for(params_.rules.pair, tc_jam(i, t) || tc_jam(j, t)), elastic, nrm,
                 CollisionBody<Dim>{&bi.vel, &st.spin[i], mi, 1.0 / mi,
                                    1.0 / (q * mi * bi.radius * bi.radius), bi.radius},
                 CollisionBody<Dim>{&bj.vel, &st.spin[j], mj, 1.0 / mj,
@@ -799,7 +815,7 @@ bool EdEngine<Dim>::collide_with_wall(std::int32_t i, const CollisionRule& rule,
     if (elastic) ++st.counters.tc_firings;
     const double m = st.mass[i];
     Vec<Dim> vw = wall_velocity;
-    return collide(rule, elastic, n,
+    return collide(rule_for(rule, tc_jam(i, t)), elastic, n,
                    CollisionBody<Dim>{&b.vel, &st.spin[i], m, 1.0 / m,
                                       1.0 / (params_.inertia_factor * m * b.radius * b.radius),
                                       b.radius},

@@ -279,6 +279,11 @@ template <int Dim> class EdEngine {
     void cell_insert(std::int32_t i, std::int32_t cell);
     void cell_remove(std::int32_t i);
     [[nodiscard]] bool tc_elastic(std::int32_t i, double t) const;
+    /// Bead i collided less than the TC window's lower end ago (ed.tc_min_interval t_c): a
+    /// jam of beads in lasting contact, not a binary collision.
+    [[nodiscard]] bool tc_jam(std::int32_t i, double t) const;
+    /// The rule of a collision: a constant tangential restitution is smooth in a jam.
+    [[nodiscard]] static CollisionRule rule_for(const CollisionRule& rule, bool jam);
     void reorder(double t);
     /// Throws SimulationError when the recent event rate shows beads resting on each other.
     void check_event_rate(double t);
