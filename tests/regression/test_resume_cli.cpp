@@ -189,6 +189,33 @@ TEST_F(ResumeCli, KillNineThenResumeIsTheUninterruptedRun) { stop_then_resume("m
 // from its checkpoint alone: the initial state is in the checkpoint, so the file may have
 // been edited (here: made unreadable as a state) or removed since, and the resumed run is
 // still the uninterrupted one, summary.json (with the file's digest) included.
+// A stopped run with a VTK trajectory, resumed without one: the frames' temporaries of the
+// stopped run (never to be committed) are removed once the run completes.
+TEST_F(ResumeCli, AResumeWithoutTheTrajectoryRemovesItsTemporaries) {
+    std::string text = bed("md");
+    text.replace(text.find("measure_cycles = 40"), 19, "measure_cycles = 100000");
+    const auto sc = write("md.toml", text);
+    const fs::path cut = dir_ / "cut";
+    const pid_t pid = start({"run", sc.string(), "--out", cut.string(), "--quiet", "--set",
+                             "output.trajectory=\"vtk\""},
+                            dir_ / "cut.log");
+    ASSERT_TRUE(wait_for_measured(cut / "checkpoint", pid, 6)) << log(dir_ / "cut.log");
+    kill(pid, SIGTERM);
+    ASSERT_EQ(wait_status(pid), 128 + SIGTERM) << log(dir_ / "cut.log");
+    EXPECT_TRUE(fs::exists(cut / "trajectory.tmp"));
+    const auto done = read_checkpoint_file((cut / "checkpoint").string())
+                          .header["progress"]["measure_cycles_begun"]
+                          .get<std::size_t>();
+    ASSERT_EQ(run_cli({"resume", cut.string(), "--set", "output.snapshot_interval=0", "--set",
+                       "run.measure_cycles=" + std::to_string(done + 1), "--quiet"},
+                      dir_ / "resume.log"),
+              0)
+        << log(dir_ / "resume.log");
+    EXPECT_TRUE(fs::exists(cut / "summary.json"));
+    EXPECT_FALSE(fs::exists(cut / "trajectory.tmp"));
+    EXPECT_FALSE(fs::exists(cut / "trajectory.pvd"));
+}
+
 TEST_F(ResumeCli, ARunFromAStateCsvResumesWithoutTheFileAndIgnoresItsLaterEdits) {
     std::string text = bed("md");
     const auto first = write("first.toml", text);

@@ -144,9 +144,17 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
         if (!again.empty()) out.error += fmt::format(", and elsewhere too ({})", again);
     }
     if (out.error.empty()) {
-        // A partial summary of an earlier interruption is superseded.
+        // A partial summary of an earlier interruption is superseded, and so are the
+        // temporaries of a trajectory the resumed run did not continue (it was resumed with
+        // output.snapshot_interval = 0): the frames of a stopped run that will never be
+        // committed. A committed trajectory of the shorter run stays (its frames are this
+        // run's first ones).
         std::error_code ec;
-        if (fs::remove(dir / "summary.partial.json", ec)) sync_path(out_dir);
+        bool removed = fs::remove(dir / "summary.partial.json", ec);
+        if (resuming && !trajectory)
+            for (const char* tmp : {"snapshots.xyz.tmp", "trajectory.h5.tmp", "trajectory.tmp"})
+                removed = fs::remove_all(dir / tmp, ec) > 0 || removed;
+        if (removed) sync_path(out_dir);
     }
     if (where) *where = std::move(out);
     return r;
