@@ -283,6 +283,23 @@ TEST_F(Checkpoint, ResumeMayChangeOnlyMeasureCyclesAndOutput) {
     EXPECT_THROW((void)resume_config(f, {"output.profile_bins=7"}, path()), InputError);
 }
 
+// A finished run without frames extended with them: the frames are those of the longer
+// run from the extension's first instant on, the shorter run's closing one included (the
+// instant the extension reopens at).
+TEST_F(Checkpoint, FramesTurnedOnInAnExtensionStartWhereItReopens) {
+    RunCallbacks cb;
+    cb.checkpoint.path = path();
+    (void)run_scenario(parse_scenario(bed_toml("md", false, 4)), cb);
+    const CheckpointFile f = read_checkpoint_file(path());
+    std::vector<std::size_t> frames;
+    RunCallbacks rcb;
+    rcb.resume = &f;
+    rcb.frame = [&](const AnySnapshot&, std::size_t cycle) { frames.push_back(cycle); };
+    (void)run_scenario(resume_config(f, {"run.measure_cycles=8", "output.snapshot_interval=2"}, path()),
+                       rcb);
+    EXPECT_EQ(frames, (std::vector<std::size_t>{4, 6, 8}));
+}
+
 // A run stopped by a signal stops after the phase-zero sample of a cycle, which is then
 // under way: a resume must finish it, so fewer cycles than those begun are refused (they
 // would have put the begun cycle's samples into averages over one cycle less).

@@ -34,6 +34,9 @@ struct SamplingPlan {
     bool profile_all_phases = false;
     /// Call the frame callback every this many measurement cycles (0 = never).
     std::size_t snapshot_interval = 0;
+    /// An extended run reopens at the closing instant of the shorter one, whose frame was
+    /// handed out then: true when it was not (the trajectory starts with the extension).
+    bool frame_on_reopen = false;
 };
 
 /// One row of the per-cycle time series, taken at phase zero of the cycle.
@@ -266,7 +269,7 @@ void sample_from(E& engine, const SamplingPlan& plan, SamplerState& st, OnFrame&
             st.rec.potential_energy = ep;
             st.cycle_sum = 0.0;
             st.h0_series.push_back(h);
-            if (framed && !reopened) on_frame(snap, cycle);
+            if (framed && (!reopened || plan.frame_on_reopen)) on_frame(snap, cycle);
         }
         st.cycle_sum += h;
         if (j == 0 || plan.profile_all_phases) st.profile.add(snap);

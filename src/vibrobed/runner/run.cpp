@@ -357,7 +357,11 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const Par
     };
     // The engines check the token inside their loops too (whole steps or events).
     if constexpr (requires { engine.set_cancel_token(cb.cancel); }) engine.set_cancel_token(cb.cancel);
-    const SamplingPlan plan = sampling_plan(c);
+    SamplingPlan plan = sampling_plan(c);
+    // A resume that starts a new trajectory (no frames continued) writes the frame of the
+    // instant it reopens at too.
+    plan.frame_on_reopen =
+        cb.resume && cb.resume->header["progress"].value("trajectory_frames", std::uint64_t{0}) == 0;
     const CheckpointPolicy& policy = cb.checkpoint;
     auto last_save = Clock::now();
     std::size_t last_saved_cycles = static_cast<std::size_t>(-1);
