@@ -204,7 +204,7 @@ TEST(LammpsCli, ExportRunImportAndSweepWithBothEngines) {
     }
     // export, LAMMPS by hand (serial), import.
     ASSERT_EQ(shell(fmt::format("{} export lammps {} --out {} --set run.transient_cycles=1 "
-                                "--set run.measure_cycles=8 > {} 2>&1",
+                                "--set run.measure_cycles=8 --set output.snapshot_interval=2 > {} 2>&1",
                                 cli, (dir / "bed.toml").string(), (dir / "deck").string(),
                                 (dir / "export.txt").string())),
               0);
@@ -228,6 +228,15 @@ TEST(LammpsCli, ExportRunImportAndSweepWithBothEngines) {
     EXPECT_TRUE(fs::exists(dir / "imported" / "profile.csv"));
     EXPECT_TRUE(fs::exists(dir / "imported" / "timeseries.csv"));
     EXPECT_TRUE(fs::exists(dir / "imported" / "final.csv"));
+    // The frames as `vibrobed run` writes them: phase zero of cycles 0, 2, ..., 8.
+    {
+        std::ifstream in(dir / "imported" / "snapshots.xyz");
+        std::string line, cycles;
+        while (std::getline(in, line))
+            if (const auto at = line.find(" cycle="); at != std::string::npos)
+                cycles += line.substr(at + 7, line.find(' ', at + 7) - at - 7) + ",";
+        EXPECT_EQ(cycles, "0,2,4,6,8,");
+    }
     // Importing an export whose run has not happened fails with exit 2, naming the file.
     ASSERT_EQ(shell(fmt::format("{} export lammps {} --out {} > /dev/null 2>&1", cli,
                                 (dir / "bed.toml").string(), (dir / "unrun").string())),

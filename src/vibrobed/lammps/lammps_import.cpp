@@ -4,6 +4,7 @@
 #include "vibrobed/core/vec.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/io/writers.hpp"
 
 #include <algorithm>
@@ -107,6 +108,47 @@ std::string scenario_toml(const nlohmann::json& scenario) {
 /// Spin components of vibrobed's dimension: 0 in 1D, 1 in 2D, 3 in 3D.
 int rotational_dof(int dim) { return dim == 3 ? 3 : dim == 2 ? 1 : 0; }
 
+/// Appends one bead of a dump row (id x y z vx vy vz omegax omegay omegaz radius; v[11] the
+/// mass) to snap, in vibrobed's axes (2D: LAMMPS's x-y plane is vibrobed's x-z; 3D: shifted
+/// back by the deck's horizontal offset).
+template <int Dim>
+void add_dump_bead(Snapshot<Dim>& snap, const double* v, const LammpsPlan& plan) {
+    const double off = plan.horizontal_offset;
+    Vec<Dim> r{}, u{};
+    Spin<Dim> w{};
+    if constexpr (Dim == 1) {
+        r[0] = v[2];
+        u[0] = v[5];
+    } else if constexpr (Dim == 2) {
+        r = Vec<2>{{v[1], v[2]}};
+        u = Vec<2>{{v[4], v[5]}};
+        w[0] = v[9];
+    } else {
+        r = Vec<3>{{v[1] + off, v[2] + off, v[3]}};
+        u = Vec<3>{{v[4], v[5], v[6]}};
+        w = {v[7], v[8], v[9]};
+    }
+    snap.position.push_back(r);
+    snap.velocity.push_back(u);
+    if constexpr (Dim >= 2) {
+        snap.spin.push_back(w);
+        snap.inertia.push_back(plan.inertia_factor * v[11] * v[10] * v[10]);
+    }
+    snap.diameter.push_back(2.0 * v[10]);
+    snap.mass.push_back(v[11]);
+}
+
+/// The time [s] of a dump's step and the plate there.
+template <int Dim>
+void set_dump_time(Snapshot<Dim>& snap, std::int64_t step, const LammpsPlan& plan,
+                   const Scenario& s) {
+    snap.time = static_cast<double>(step - plan.zero_step) * plan.timestep;
+    if (s.box.has_plate()) {
+        snap.plate_position = s.drive.position(snap.time);
+        snap.plate_velocity = s.drive.velocity(snap.time);
+    }
+}
+
 template <int Dim>
 Snapshot<Dim> final_snapshot(std::string_view text, const LammpsPlan& plan, const Scenario& s,
                              const std::string& name) {
@@ -133,8 +175,6 @@ Snapshot<Dim> final_snapshot(std::string_view text, const LammpsPlan& plan, cons
         throw InputError(fmt::format("{}: not the final dump the deck writes ({} beads with "
                                      "columns id x y z vx vy vz omegax omegay omegaz radius mass)",
                                      name, plan.beads));
-    const double off = plan.horizontal_offset;
-    const double q = plan.inertia_factor;
     for (; i < ls.size(); ++i) {
         const auto f = fields(ls[i]);
         if (f.empty()) continue;
@@ -142,37 +182,62 @@ Snapshot<Dim> final_snapshot(std::string_view text, const LammpsPlan& plan, cons
         bool ok = f.size() == 12;
         for (std::size_t k = 0; ok && k < 12; ++k) ok = to_double(f[k], v[k]);
         if (!ok) throw InputError(fmt::format("{}: line {} is not 12 numbers", name, i + 1));
-        Vec<Dim> r{}, u{};
-        Spin<Dim> w{};
-        if constexpr (Dim == 1) {
-            r[0] = v[2];
-            u[0] = v[5];
-        } else if constexpr (Dim == 2) {
-            r = Vec<2>{{v[1], v[2]}};
-            u = Vec<2>{{v[4], v[5]}};
-            w[0] = v[9];
-        } else {
-            r = Vec<3>{{v[1] + off, v[2] + off, v[3]}};
-            u = Vec<3>{{v[4], v[5], v[6]}};
-            w = {v[7], v[8], v[9]};
-        }
-        snap.position.push_back(r);
-        snap.velocity.push_back(u);
-        if constexpr (Dim >= 2) {
-            snap.spin.push_back(w);
-            snap.inertia.push_back(q * v[11] * v[10] * v[10]);
-        }
-        snap.diameter.push_back(2.0 * v[10]);
-        snap.mass.push_back(v[11]);
+        add_dump_bead(snap, v, plan);
     }
     if (static_cast<std::int64_t>(snap.size()) != plan.beads)
         throw InputError(fmt::format("{}: {} beads, the deck has {}", name, snap.size(), plan.beads));
-    snap.time = static_cast<double>(step - plan.zero_step) * plan.timestep;
-    if (s.box.has_plate()) {
-        snap.plate_position = s.drive.position(snap.time);
-        snap.plate_velocity = s.drive.velocity(snap.time);
-    }
+    set_dump_time(snap, step, plan, s);
     return snap;
+}
+
+/// The frames of frames.dump (the deck's dump vb_frames: id x y z vx vy vz omegax omegay
+/// omegaz radius, sorted by id) as snapshots with the final state's masses, each with its
+/// measured cycle k = (step - first sample step) / steps per cycle.
+template <int Dim>
+std::vector<std::pair<std::size_t, AnySnapshot>>
+frame_snapshots(std::string_view text, const LammpsPlan& plan, const Scenario& s,
+                const Snapshot<Dim>& final_state, const std::string& name) {
+    std::vector<std::pair<std::size_t, AnySnapshot>> out;
+    const auto ls = lines(text);
+    const std::vector<std::string_view> want = {"id", "x", "y", "z", "vx", "vy", "vz",
+                                                "omegax", "omegay", "omegaz", "radius"};
+    std::int64_t step = -1, atoms = -1;
+    for (std::size_t i = 0; i < ls.size(); ++i) {
+        const auto l = ls[i];
+        if (l.rfind("ITEM: TIMESTEP", 0) == 0 && i + 1 < ls.size()) {
+            const auto f = fields(ls[i + 1]);
+            if (f.empty() || !to_int(f[0], step))
+                throw InputError(fmt::format("{}: line {}: no time step", name, i + 2));
+        } else if (l.rfind("ITEM: NUMBER OF ATOMS", 0) == 0 && i + 1 < ls.size()) {
+            const auto f = fields(ls[i + 1]);
+            if (f.empty() || !to_int(f[0], atoms))
+                throw InputError(fmt::format("{}: line {}: no atom count", name, i + 2));
+        } else if (l.rfind("ITEM: ATOMS", 0) == 0) {
+            if (fields(l.substr(11)) != want || atoms != plan.beads || step < plan.first_sample_step ||
+                (step - plan.first_sample_step) % plan.steps_per_cycle != 0)
+                throw InputError(fmt::format("{}: line {}: not a frame the deck writes ({} beads "
+                                             "with columns id x y z vx vy vz omegax omegay "
+                                             "omegaz radius, at phase zero)",
+                                             name, i + 1, plan.beads));
+            Snapshot<Dim> snap;
+            for (std::int64_t b = 0; b < atoms; ++b) {
+                if (++i >= ls.size())
+                    throw InputError(fmt::format("{}: the frame at step {} is cut short", name, step));
+                const auto f = fields(ls[i]);
+                double v[12];
+                bool ok = f.size() == 11;
+                for (std::size_t k = 0; ok && k < 11; ++k) ok = to_double(f[k], v[k]);
+                if (!ok) throw InputError(fmt::format("{}: line {} is not 11 numbers", name, i + 1));
+                v[11] = final_state.mass[static_cast<std::size_t>(b)];
+                add_dump_bead(snap, v, plan);
+            }
+            set_dump_time(snap, step, plan, s);
+            out.emplace_back(static_cast<std::size_t>((step - plan.first_sample_step) /
+                                                      plan.steps_per_cycle),
+                             AnySnapshot{std::move(snap)});
+        }
+    }
+    return out;
 }
 
 } // namespace
@@ -445,6 +510,16 @@ LammpsImport import_lammps(const std::string& dir) {
         throw InputError(fmt::format("{}: plan.dim = {}: must be 1, 2 or 3", lammps_manifest_file,
                                      p.dim));
     }
+    if (run.config.output.snapshot_interval > 0) {
+        // The frames, for the trajectory the scenario asks for (written with the results).
+        const std::string frames_name = (d / lammps_frames_file).string();
+        const std::string frames_text = slurp(d / lammps_frames_file);
+        std::visit(
+            [&]<int D>(const Snapshot<D>& fin) {
+                run.frames = frame_snapshots<D>(frames_text, p, run.config.scenario, fin, frames_name);
+            },
+            r.final_state);
+    }
     r.stats.extra = {{"lammps_steps", run.log.steps},
                      {"neighbour_list_builds", run.log.neighbour_list_builds},
                      {"dangerous_builds", run.log.dangerous_builds},
@@ -488,6 +563,13 @@ void write_lammps_results(const LammpsImport& run, const std::string& out_dir) {
     if (run.config.output.timeseries)
         write_file_atomic((d / "timeseries.csv").string(),
                           timeseries_csv(run.result.measurement, run.scenario));
+    if (run.config.output.snapshot_interval > 0) {
+        // The frames as `vibrobed run` writes them (output.trajectory: xyz, h5md or vtk).
+        AnyTrajectoryWriter trajectory(run.config.output.trajectory, out_dir,
+                                       trajectory_info(run.config));
+        for (const auto& [cycle, frame] : run.frames) trajectory.write(frame, cycle);
+        trajectory.commit();
+    }
     // final.csv as `vibrobed run` writes it (the state CSV, in the run's dimension).
     write_file_atomic((d / "final.csv").string(),
                       std::visit([&](const auto& s) { return final_state_csv(s, run.scenario); },

@@ -79,6 +79,8 @@ struct LammpsImport {
     LammpsLog log;
     /// Measurement, final state, observables, derived parameters, diagnostics, warnings.
     RunResult result;
+    /// With output.snapshot_interval: the frames of frames.dump and their measured cycles.
+    std::vector<std::pair<std::size_t, AnySnapshot>> frames;
 };
 
 /// Reads an export directory after its LAMMPS run (vibrobed import lammps DIR). Throws
@@ -89,8 +91,9 @@ struct LammpsImport {
 /// summary.json of an imported run.
 [[nodiscard]] Summary lammps_summary(const LammpsImport& run);
 
-/// Writes summary.json, profile.csv and timeseries.csv (output.timeseries) of an imported
-/// run into out_dir (which must exist), summary.json last.
+/// Writes summary.json, profile.csv, timeseries.csv (output.timeseries), final.csv and,
+/// with output.snapshot_interval, the trajectory (output.trajectory) of an imported run into
+/// out_dir (which must exist), summary.json last.
 void write_lammps_results(const LammpsImport& run, const std::string& out_dir);
 
 } // namespace vibrobed
