@@ -83,6 +83,19 @@ TEST_F(Cli, AMissingLammpsLeavesNoOutputDirectory) {
     EXPECT_FALSE(fs::exists(dir_ / "lx"));
 }
 
+// Hertz beads given by E and nu have no contact_time; t_c (of sigma, of ED's TC model) is
+// their d0-d0 contact time at the reference speed, and the summary says so.
+TEST_F(Cli, HertzBeadsFromTheirModulusHaveTheContactTimeAtTheReferenceSpeed) {
+    const auto sc = write("bed.toml", kSmallBed);
+    const auto r = run("check " + sc.string() +
+                       " --set contact.model='\"hertz\"' --set contact.contact_time=0"
+                       " --set contact.youngs_modulus=1e8 --set contact.poisson_ratio=0.3 --json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto d = nlohmann::json::parse(r.out)["derived"];
+    EXPECT_GT(d["contact_time"].get<double>(), 0.0);
+    EXPECT_EQ(d["contact_time"], d["contact_time_at_reference_speed"]);
+}
+
 TEST_F(Cli, CheckPrintsDerivedParameters) {
     const auto sc = write("bed.toml", kSmallBed);
     const auto r = run("check " + sc.string() + " --json");

@@ -121,6 +121,13 @@ TEST(StateCsv, HeaderNamesColumnsInAnyOrderAfterComments) {
     EXPECT_TRUE(st.spin.empty());
 }
 
+TEST(StateCsv, AByteOrderMarkIsNotPartOfTheHeader) {
+    // Spreadsheets write one; it gave 'unknown column "\xEF\xBB\xBFx"'.
+    const auto f = parse_state_csv("\xEF\xBB\xBFx,z,vx,vz,diameter\n2e-3,5e-4,0,0,1e-3\n", 2, "b.csv");
+    ASSERT_EQ(f.beads, 1u);
+    EXPECT_EQ(std::get<ParticleState<2>>(f.state).position[0][0], 2e-3);
+}
+
 TEST(StateCsv, AFirstRowOfNumbersIsNotAHeader) {
     // Defect: "2e-3,5e-4,0,0,1e-3" contains a letter and was taken for a header, so a 3-bead
     // file ran with 2 beads. The header is required and names columns.

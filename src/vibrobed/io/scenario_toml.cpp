@@ -211,7 +211,7 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
     {
         Reader r = top.sub("particles");
         auto& p = s.particles;
-        p.count = r.count("count", 0, 0);
+        p.count = r.count("count", 0, 1);
         p.diameter = r.number("diameter", p.diameter);
         p.polydispersity = r.number("polydispersity", 0.0);
         p.density = r.number("density", p.density);

@@ -255,6 +255,8 @@ class Reader {
 
   private:
     void dispatch(std::string_view line) {
+        // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first line.
+        if (lineno_ == 1 && line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);
         if (line.find('\0') != std::string_view::npos)
             throw InputError(key_, shown_text(name_),
                              fmt::format("line {} holds a NUL byte: not a text file", lineno_));

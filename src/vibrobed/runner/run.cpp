@@ -84,6 +84,18 @@ double cross_section_scale(const Scenario& s) {
     return a;
 }
 
+/// t_c [s] of sigma = t_ev/t_c and of the summary: contact.contact_time, or for Hertz beads
+/// given by E and nu (no contact time) their d0-d0 contact time at contact.reference_speed,
+/// the time ED's TC model uses too.
+double reference_contact_time(const Scenario& s) {
+    if (s.contact.contact_time > 0.0 || s.contact.model != NormalLaw::hertz ||
+        !s.contact.youngs_modulus)
+        return s.contact.contact_time;
+    const MdContactModel m = make_md_contact_model(s);
+    return md_contact_time(m, m.reference_reduced_mass, m.reference_effective_radius,
+                           s.contact.reference_speed);
+}
+
 /// alpha = A0 omega^2 / g as the scenario gave it when it gave drive.acceleration (the value
 /// recomputed from the derived amplitude can differ in the last digit: 4.999999999999999
 /// for 5), else recomputed. A scenario edited after parsing keeps the recomputed value.
@@ -105,7 +117,7 @@ Observables observables_of(const RunConfig& c, const Measurement& m, const Engin
     const double d0 = s.particles.diameter;
     const double nb = beads_per_layer_of(s);
     const double h0 = resting_height_of(s, n);
-    const double tc = s.contact.contact_time;
+    const double tc = reference_contact_time(s);
     Observables o;
     o.h_cm_phase0 = m.com_height_phase0.mean;
     o.h_cm_phase0_error = m.com_height_phase0.error;
@@ -191,7 +203,7 @@ DerivedParameters derived_parameters(const RunConfig& c) {
     d.bead_mass = m0;
     d.restitution = s.contact.restitution;
     d.wall_restitution = s.contact.wall_restitution;
-    d.contact_time = tc;
+    d.contact_time = reference_contact_time(s);
     const bool hertz = s.contact.model == NormalLaw::hertz;
     const double v0 = initial_speed_bound_of(c);
     std::optional<double> tc_min;
@@ -270,9 +282,12 @@ void complete_result(const RunConfig& c, std::size_t beads, RunResult& out) {
     const double d0 = c.scenario.particles.diameter;
     if (out.stats.max_overlap > 0.05 * d0)
         out.warnings.push_back(fmt::format(
-            "largest penetration {:.3g} d0 exceeds 5% of d0: the linear contact no longer "
-            "models hard beads (paper section IV); use a shorter contact_time",
-            out.stats.max_overlap / d0));
+            "largest penetration {:.3g} d0 exceeds 5% of d0: the {} contact no longer models "
+            "hard beads (paper section IV); use {}",
+            out.stats.max_overlap / d0,
+            c.scenario.contact.model == NormalLaw::hertz ? "Hertz" : "linear",
+            c.scenario.contact.contact_time > 0.0 ? "a shorter contact_time"
+                                                  : "stiffer beads (a larger youngs_modulus)"));
     if (const auto sigma = out.observables.sigma; sigma && *sigma < 2.0)
         out.warnings.push_back(fmt::format(
             "sigma = t_ev/t_c = {:.3g} < 2: beads often touch several others at once, so "
