@@ -293,6 +293,12 @@ void complete_result(const RunConfig& c, std::size_t beads, RunResult& out) {
             "sigma = t_ev/t_c = {:.3g} < 2: beads often touch several others at once, so "
             "epsilon no longer describes the dissipation (the paper keeps sigma > 2)",
             *sigma));
+    if (const double f = out.diagnostics.profile_outside_fraction; f > 1e-3)
+        out.warnings.push_back(fmt::format(
+            "{:.2g}% of the bead heights sampled for the profile lie below h = 0 (the plate's "
+            "mean position, which the plate passes at phases other than zero) and are left out "
+            "of rho(h), which then sums to {:.4g} instead of 1",
+            100.0 * f, 1.0 - f));
     for (const auto& w : out.stats.warnings) out.warnings.push_back(w);
 }
 
