@@ -1,5 +1,6 @@
 #include "bindings.hpp"
 
+#include "vibrobed/core/error.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 
 #include <csignal>
@@ -11,9 +12,14 @@ nlohmann::json to_json(const py::handle& v) {
     if (v.is_none()) return nullptr;
     if (py::isinstance<py::bool_>(v)) return v.cast<bool>();
     if (py::isinstance<py::int_>(v)) {
-        if (PyObject_RichCompareBool(v.ptr(), py::int_(0).ptr(), Py_LT) == 1)
-            return v.cast<std::int64_t>();
-        return v.cast<std::uint64_t>();
+        // TOML integers are 64-bit signed: a larger one is bad input, not a cast failure.
+        int overflow = 0;
+        const long long x = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+        if (overflow != 0)
+            throw InputError(fmt::format("{} is not a scenario integer: it must be within "
+                                         "-2^63 .. 2^63 - 1",
+                                         py::repr(v).cast<std::string>()));
+        return static_cast<std::int64_t>(x);
     }
     if (py::isinstance<py::float_>(v)) return v.cast<double>();
     if (py::isinstance<py::str>(v)) return v.cast<std::string>();
@@ -33,8 +39,11 @@ nlohmann::json to_json(const py::handle& v) {
         for (const auto& x : v) a.push_back(to_json(x));
         return a;
     }
-    // numpy scalars and other numbers: integers by __index__, reals by __float__.
+    // numpy arrays (of any shape but scalars) as lists; numpy scalars and other numbers:
+    // integers by __index__, reals by __float__.
     const auto object = py::reinterpret_borrow<py::object>(v);
+    if (py::hasattr(v, "tolist") && py::hasattr(v, "ndim") && py::int_(v.attr("ndim")).cast<int>() > 0)
+        return to_json(v.attr("tolist")());
     if (py::hasattr(v, "__index__")) return py::int_(object).cast<std::int64_t>();
     if (py::hasattr(v, "__float__")) return py::float_(object).cast<double>();
     if (py::hasattr(v, "tolist")) return to_json(v.attr("tolist")()); // numpy arrays

@@ -67,11 +67,20 @@ The "scenario" dict of a run's summary is one.)")
             "set",
             [](Scenario& s, const py::object& key, const py::object& value) -> Scenario& {
                 std::vector<std::pair<std::string, nlohmann::json>> items;
+                // A value that is no scenario value is blamed on its key.
+                const auto value_of = [](const std::string& k, const py::handle& v) {
+                    try {
+                        return to_json(v);
+                    } catch (const InputError&) {
+                        throw InputError(k, py::repr(v).cast<std::string>(),
+                                         "must be within -2^63 .. 2^63 - 1 (a scenario integer)");
+                    }
+                };
                 if (py::isinstance<py::dict>(key) && value.is_none()) {
                     for (const auto& [k, v] : key.cast<py::dict>())
-                        items.emplace_back(k.cast<std::string>(), to_json(v));
+                        items.emplace_back(k.cast<std::string>(), value_of(k.cast<std::string>(), v));
                 } else
-                    items.emplace_back(key.cast<std::string>(), to_json(value));
+                    items.emplace_back(key.cast<std::string>(), value_of(key.cast<std::string>(), value));
                 s.set_all(items);
                 return s;
             },
@@ -123,8 +132,10 @@ docs/FORMATS.md).)")
         .def("__copy__", [](const Scenario& s) { return Scenario(s); })
         .def("__deepcopy__", [](const Scenario& s, const py::dict&) { return Scenario(s); })
         .def("__eq__",
-             [](const Scenario& a, const Scenario& b) {
-                 return resolved_json(a.config()) == resolved_json(b.config());
+             [](const Scenario& a, const py::object& b) -> py::object {
+                 // Anything but a Scenario is not equal (Python then tries the other side).
+                 if (!py::isinstance<Scenario>(b)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+                 return py::bool_(resolved_json(a.config()) == resolved_json(b.cast<const Scenario&>().config()));
              })
         .def("__repr__", [](const Scenario& s) {
             const auto& c = s.config();

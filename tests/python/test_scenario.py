@@ -30,6 +30,17 @@ def test_round_trips_give_the_same_scenario():
     assert flat == vibrobed.Scenario.from_toml(SMALL_BED)
 
 
+def test_values_that_are_no_scenario_values_are_scenario_errors():
+    s = fig5()
+    for seed in (2 ** 64, 2 ** 63, -2 ** 63 - 1):
+        with pytest.raises(vibrobed.ScenarioError) as info:
+            s.set("seed", seed)
+        assert info.value.key == "seed"
+    assert s.set("seed", 2 ** 63 - 1).get("seed") == 2 ** 63 - 1
+    # Comparing with something else is not an error.
+    assert (s == 5) is False and s != "x"
+
+
 def test_set_changes_the_scenario_as_the_cli_set_does(tmp_path):
     s = fig5()
     assert s.set("drive.acceleration", 20) is s

@@ -81,7 +81,7 @@ def test_a_dict_combines_its_axes_in_its_own_order(tmp_path):
                                      '"contact.restitution" = [0.9, 0.95]\n')
     vibrobed.sweep({"base": tmp_path / "bed.toml", "set": {"run.measure_cycles": 4},
                     "vary": {"drive.acceleration": [6.0, 8.0],
-                             "contact.restitution": [0.9, 0.95]}},
+                             "contact.restitution": np.array([0.9, 0.95])}},  # numpy too
                    out=tmp_path / "d", progress=False)
     runs = vibrobed.load_sweep(tmp_path / "d")
     by_index = {int(i): (a, e) for i, a, e in zip(runs["point_index"], runs["drive.acceleration"],
