@@ -150,6 +150,18 @@ py::dict sweep(const py::object& spec_arg, std::size_t jobs, const py::object& o
     return report_dict(report, o.out_dir);
 }
 
+/// "drive.acceleration" as the JSON pointer "/drive/acceleration" (~ and / escaped).
+std::string dotted_to_pointer(const std::string& key) {
+    std::string out(1, '/');
+    for (const char ch : key) {
+        if (ch == '.') out += '/';
+        else if (ch == '~') out += "~0";
+        else if (ch == '/') out += "~1";
+        else out += ch;
+    }
+    return out;
+}
+
 py::dict load_sweep(const py::object& dir_arg, const py::object& store_arg) {
     const std::string dir = to_json(dir_arg).get<std::string>();
     const std::string store_path =
@@ -179,8 +191,16 @@ py::dict load_sweep(const py::object& dir_arg, const py::object& store_arg) {
         point_index.mutable_at(k) = r.point_index;
         for (const auto& c : store_columns)
             numeric.at(c.name).mutable_at(k) = c.value(r.summary).value_or(std::nan(""));
-        for (auto& [key, col] : param_columns)
-            col.append(r.params.contains(key) ? to_python(r.params[key]) : py::none());
+        for (auto& [key, col] : param_columns) {
+            // A run of another sweep in the store that did not vary the key has the value of
+            // its resolved scenario, as `vibrobed fit` reads it (store_quantity_sql).
+            const nlohmann::json* v = r.params.contains(key) ? &r.params[key] : nullptr;
+            if (!v) {
+                const nlohmann::json::json_pointer path(dotted_to_pointer(key));
+                if (r.scenario.contains(path)) v = &r.scenario[path];
+            }
+            col.append(v ? to_python(*v) : py::none());
+        }
         summary.append(to_python(summary_to_json(r.summary)));
         params.append(to_python(r.params));
         const ProfileTable t = parse_profile_csv(r.profile_csv);

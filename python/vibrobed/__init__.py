@@ -109,7 +109,8 @@ def load_sweep(directory, store=None, as_dataframe=False):
     Columns (numpy arrays, or lists for objects): run_id, engine, version, point_index, the
     store's numbers (delta_h, delta_h_error, h_cm_phase0, h_cm_mean, A0_omega, alpha, X,
     sigma, max_overlap_over_d, wall_seconds; NaN where unknown), one column per varied
-    parameter (e.g. "drive.acceleration"), params (dicts), started_at, finished_at, summary
+    parameter (e.g. "drive.acceleration"; a run that did not vary it, from another sweep in
+    the same store, has its resolved scenario's value there, as ``fit`` reads it), params (dicts), started_at, finished_at, summary
     (the summary.json dicts) and profile (dicts of arrays h, rho, h_over_hcm,
     rho_over_rho0). Rows are ordered by run id.
 

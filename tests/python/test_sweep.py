@@ -61,6 +61,12 @@ def test_sweep_file_path_and_errors(tmp_path):
     cli_ids = {line.split()[0] for line in
                cli("sweep", tmp_path / "s.toml", "--dry-run").stdout.splitlines()[:-1]}
     assert set(vibrobed.load_sweep(tmp_path / "out")["run_id"]) == cli_ids
+    # A second sweep into the same store varies the seed: the first sweep's runs have the
+    # seed of their resolved scenario in that column, as `fit --x seed` reads it.
+    (tmp_path / "s2.toml").write_text('base = "bed.toml"\n[vary]\nseed = [7]\n')
+    vibrobed.sweep(tmp_path / "s2.toml", out=tmp_path / "out", progress=False)
+    runs = vibrobed.load_sweep(tmp_path / "out")
+    assert sorted(runs["seed"]) == [3, 3, 7]  # SMALL_BED's seed is 3
     with pytest.raises(vibrobed.ScenarioError) as info:
         vibrobed.sweep({"base": vibrobed.Scenario.from_toml(SMALL_BED),
                         "vary": {"drive.acclerat": [1.0]}}, out=tmp_path / "bad", progress=False)
