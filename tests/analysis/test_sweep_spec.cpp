@@ -165,6 +165,11 @@ TEST(SweepSpec, ErrorsNameTheLineAndKey) {
     EXPECT_NE(message_of("[set]\nengine = \"ed\"\n").find("engines"), std::string::npos);
     EXPECT_NE(message_of("[vary]\n\"contact.restitution\" = [0.9, 1.5]\n").find("line 3: [vary] contact.restitution"),
               std::string::npos);
+    // The base gives frequency and acceleration; a third drive key in [set] clashes with
+    // the base's, and the [set] line is the one to blame.
+    EXPECT_NE(message_of("[set]\n\"drive.amplitude\" = 1e-3\n").find("line 3: [set] drive.amplitude"),
+              std::string::npos)
+        << message_of("[set]\n\"drive.amplitude\" = 1e-3\n");
 }
 
 TEST(Shard, ShardsPartitionThePlan) {

@@ -451,6 +451,16 @@ std::vector<PlannedRun> plan_sweep(const SweepSpec& spec, const ResourceLimits& 
                 best = &v;
                 best_key = k;
             }
+        // Else a sweep key of the same table: the base's drive.acceleration clashes with a
+        // [set] drive.amplitude (any two of the three), which is the key to blame.
+        const auto table = [](const std::string& k) { return k.substr(0, k.find('.')); };
+        if (!best && head.find('.') != std::string::npos)
+            for (const auto& [k, v] : lines)
+                if (table(k) == table(head) && k.find('.') != std::string::npos) {
+                    best = &v;
+                    best_key = k;
+                    break;
+                }
         if (best)
             return e.at(
                 fmt::format("{} line {}: [{}] {}", spec.path, best->second, best->first, best_key));
