@@ -14,6 +14,8 @@
 #include <atomic>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <regex>
 #include <thread>
 
 namespace vibrobed::python {
@@ -97,10 +99,36 @@ py::dict report_dict(const SweepReport& r, const std::string& out) {
     return d;
 }
 
+/// An error of a dict sweep without the line numbers of the TOML the dict was rendered to
+/// ("<sweep dict> line 6: [vary] x: ..." is "<sweep dict>: [vary] x: ..."); key, value and
+/// rule are kept.
+InputError without_dict_lines(const InputError& e) {
+    static const std::regex line(R"(<sweep dict> line [0-9]+)");
+    const std::string what = std::regex_replace(e.what(), line, "<sweep dict>");
+    InputError out(what);
+    if (e.key() && e.value()) {
+        out = InputError(*e.key(), *e.value(), e.rule());
+        if (e.location()) out = out.at(std::regex_replace(*e.location(), line, "<sweep dict>"));
+    } else if (e.key()) {
+        out = InputError::missing(*e.key(), e.rule());
+        if (e.location()) out = out.at(std::regex_replace(*e.location(), line, "<sweep dict>"));
+    }
+    if (std::string(out.what()) != what) out = InputError(what); // keep the message as shown
+    return out;
+}
+
 py::dict sweep(const py::object& spec_arg, std::size_t jobs, const py::object& out,
                const py::object& progress) {
-    const SweepSpec spec = spec_from(spec_arg);
-    const std::vector<PlannedRun> plan = plan_sweep(spec); // validates every point first
+    std::optional<SweepSpec> parsed;
+    std::vector<PlannedRun> plan;
+    try {
+        parsed = spec_from(spec_arg);
+        plan = plan_sweep(*parsed); // validates every point first
+    } catch (const InputError& e) {
+        if (!py::isinstance<py::dict>(spec_arg)) throw;
+        throw without_dict_lines(e);
+    }
+    const SweepSpec& spec = *parsed;
     SweepOptions o;
     if (!out.is_none()) o.out_dir = to_json(out).get<std::string>();
     else if (py::isinstance<py::dict>(spec_arg))

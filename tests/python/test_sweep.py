@@ -71,6 +71,9 @@ def test_sweep_file_path_and_errors(tmp_path):
         vibrobed.sweep({"base": vibrobed.Scenario.from_toml(SMALL_BED),
                         "vary": {"drive.acclerat": [1.0]}}, out=tmp_path / "bad", progress=False)
     assert "drive.acclerat" in str(info.value)
+    # A dict has no lines: the message does not point into the TOML it was rendered to.
+    assert "<sweep dict>" in str(info.value) and " line " not in str(info.value)
+    assert info.value.key == "drive.acclerat"
     assert not (tmp_path / "bad").exists(), "every point is validated before anything is written"
     with pytest.raises(vibrobed.ScenarioError):
         vibrobed.sweep({"base": vibrobed.Scenario.from_toml(SMALL_BED)}, progress=False)  # no out
