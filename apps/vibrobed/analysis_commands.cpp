@@ -239,9 +239,15 @@ int cmd_fit(const FitArgs& a) {
             : ", unweighted";
     std::cout << fmt::format("fit {}  ({} runs{}{})\n", f.model, q.n, weighting,
                              a.where.empty() ? "" : ", where " + a.where);
+    // C carries y's unit over x's (and x2's) to the fitted powers, in SI.
+    const auto unit = [](const std::string& name) { return quantity_unit(name).value_or("?"); };
+    std::string c_unit = unit(a.y);
+    if (unit(a.x) != "1") c_unit += fmt::format(" ({})^-a", unit(a.x));
+    if (a.collapse && unit(a.x2) != "1") c_unit += fmt::format(" ({})^-b", unit(a.x2));
     std::cout << fmt::format("  {:<6} {:>14} {:>14}\n", "param", "value", "std. error");
     for (const auto& [name, p] : f.parameters)
-        std::cout << fmt::format("  {:<6} {:>14.6g} {:>14.3g}\n", name, p.value, p.error);
+        std::cout << fmt::format("  {:<6} {:>14.6g} {:>14.3g}{}\n", name, p.value, p.error,
+                                 name == "C" ? "  [" + c_unit + "]" : "");
     std::cout << fmt::format("  chi2 = {:.4g}, dof = {}, reduced chi2 = {:.4g}{}\n", q.chi2, q.dof,
                              q.reduced_chi2,
                              q.errors_scaled ? " (errors scaled by sqrt(reduced chi2))" : "");

@@ -98,7 +98,7 @@ void add_lammps_commands(CLI::App& app, std::function<int()>& action) {
     auto* imp = app.add_subcommand("import", "read another program's run as vibrobed results");
     imp->require_subcommand(1);
     auto* iml = imp->add_subcommand("lammps", "turn the LAMMPS run of an exported deck into "
-                                              "summary.json, profile.csv and timeseries.csv");
+                                              "summary.json, profile.csv, timeseries.csv, final.csv and the trajectory");
     iml->add_option("dir", ia->dir, "the export directory, after its LAMMPS run")->required();
     iml->add_option("--out", ia->out_dir, "write the results here (new or empty; default DIR)");
     exl->callback([&action, ea] { action = [ea] { return cmd_export(*ea); }; });

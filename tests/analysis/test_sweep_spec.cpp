@@ -78,6 +78,10 @@ TEST(SweepSpec, ProductExpandsEveryCombinationLastAxisFastest) {
     EXPECT_EQ(acc.back().json.get<double>(), 50.0);
     for (std::size_t k = 1; k < acc.size(); ++k)
         EXPECT_NEAR(acc[k].json.get<double>() / acc[k - 1].json.get<double>(), std::pow(25.0, 0.2), 1e-12);
+    // Both ends exact also where exp(log a) is not a (3.0000000000000004 for 3).
+    const auto three = parse("[vary]\n\"drive.acceleration\" = { log = [3.0, 12.0], count = 4 }\n");
+    EXPECT_EQ(three.vary[0].values.front().json.get<double>(), 3.0);
+    EXPECT_EQ(three.vary[0].values.back().json.get<double>(), 12.0);
     // Overrides: [set] first, then the axes, then the engine.
     EXPECT_EQ(pts[0].overrides.front(), "run.measure_cycles=20");
     EXPECT_EQ(pts[0].overrides.back(), "engine=\"md\"");

@@ -141,6 +141,10 @@ TEST_F(InputErrors, PlotAndFitBlameTheOptionThatIsWrong) {
     // (Unweighted: 4 measured cycles give no usable error bars.)
     r = cli("fit " + p("sw") + " --y-error none --where \"engine = 'md'\" --json");
     EXPECT_EQ(r.status, 0) << r.err;
+    // For people: C with its unit.
+    r = cli("fit " + p("sw") + " --y-error none");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("[m (m/s)^-a]"), std::string::npos) << r.out;
     // A damaged store is named; --no-store with --store is refused before anything runs.
     write("bad.sqlite", "not a database");
     r = cli("fit " + p("sw") + " --store " + p("bad.sqlite"));

@@ -235,7 +235,9 @@ std::vector<ParameterValue> range_values(const std::string& what, double first, 
         double v = first;
         if (count > 1) {
             const double u = static_cast<double>(k) / static_cast<double>(count - 1);
-            if (k == count - 1) v = last;
+            // The ends are exact (exp(log a) need not give a back).
+            if (k == 0) v = first;
+            else if (k == count - 1) v = last;
             else if (is_log) v = std::exp(std::log(first) + u * (std::log(last) - std::log(first)));
             else v = first + u * (last - first);
         }

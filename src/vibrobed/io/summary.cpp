@@ -375,7 +375,8 @@ std::vector<ParameterRow> derived_rows(const DerivedParameters& d) {
     }
     const std::vector<ParameterRow> bed = {
         {"n_b", "n_b", "1", "beads per layer", d.n_b},
-        {"h_cm0", "h_cm0", "m", "resting centre-of-mass height (Eq. 14)", d.h_cm0},
+        {"h_cm0", "h_cm0", "m", "resting centre of mass (2D Eq. 14, 1D N d0/2, 3D layers)",
+         d.h_cm0},
         {"X", "X", "1", "(N/n_b)(1 - epsilon)", d.X},
         {"sample_interval", "T/S", "s", "time between samples", d.sample_interval},
     };

@@ -435,7 +435,8 @@ PaperResult fig4(const PaperOptions& o, const std::function<void(std::size_t, st
             {"n", c.quality.n}};
         res.summary.push_back(fmt::format(
             "Fig. 4 MD collapse delta_h = C (A0 omega)^a X^b: a = {:.3f} +- {:.3f} (paper 1.5), "
-            "b = {:.3f} +- {:.3f} (paper -0.90 / -1), C = {:.4f} +- {:.4f} (paper 0.02)",
+            "b = {:.3f} +- {:.3f} (paper -0.90 / -1), C = {:.4f} +- {:.4f} m (m/s)^-a (paper 0.02 "
+            "s^1.5 m^-0.5)",
             c.exponent_x1.value, c.exponent_x1.error, c.exponent_x2.value, c.exponent_x2.error,
             c.prefactor.value, c.prefactor.error));
     }

@@ -371,7 +371,8 @@ StudyResult study_3d(const StudyOptions& o,
                                     {"n", c.quality.n}};
         res.summary.push_back(fmt::format(
             "ED collapse ({}): h_cm - h_cm0 = C (A0 omega)^a X^b with a = {:.3f} +- {:.3f}, "
-            "b = {:.3f} +- {:.3f}, C = {:.4g} +- {:.2g} (2D paper: a = 1.5, b = -1, C = 0.02)",
+            "b = {:.3f} +- {:.3f}, C = {:.4g} +- {:.2g} m (m/s)^-a (2D paper: a = 1.5, b = -1, "
+            "C = 0.02 s^1.5 m^-0.5)",
             mean ? "time-averaged" : "phase zero", c.exponent_x1.value, c.exponent_x1.error,
             c.exponent_x2.value, c.exponent_x2.error, c.prefactor.value, c.prefactor.error));
     }
