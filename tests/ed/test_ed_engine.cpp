@@ -129,6 +129,39 @@ TEST(EdEngine, FreeFallIsExactToRounding) {
     EXPECT_EQ(e.stats().collisions.total(), 0u);
 }
 
+// Two beads that collided meet again through the periodic image: elastic head-on bounces
+// every (L - 2 d)/(2 v), here 4 ms. The last-partner rule (no second contact "now" after a
+// collision) once skipped the image too, and the beads passed through each other.
+TEST(EdEngine, LastPartnersMeetAgainThroughThePeriodicImage) {
+    for (const bool vertical : {false, true}) {
+        Scenario s;
+        s.particles.count = 2;
+        s.particles.diameter = 1e-3;
+        s.box.width = 10e-3;
+        s.box.height = 10e-3;
+        s.box.sides = SideBoundary::periodic;
+        s.box.bottom = BottomBoundary::periodic;
+        s.box.top = TopBoundary::periodic;
+        s.gravity = 0.0;
+        s.contact = ContactSpec::linear(1.0, 1.0, 1e-6);
+        ParticleState<2> st;
+        const int k = vertical ? 1 : 0;
+        Vec<2> a{{5e-3, 5e-3}}, b{{5e-3, 5e-3}}, va{}, vb{};
+        a[k] = 2e-3;
+        b[k] = 5e-3;
+        va[k] = 1.0;
+        vb[k] = -1.0;
+        st.position = {a, b};
+        st.velocity = {va, vb};
+        st.diameter = {1e-3, 1e-3};
+        st.mass = {s.mass_of(1e-3), s.mass_of(1e-3)};
+        EdEngine<2> e(s, no_tc(), st);
+        e.advance_to(20e-3); // collisions at 1, 5, 9, 13, 17 ms
+        EXPECT_EQ(e.stats().collisions.pair, 5u) << (vertical ? "vertical" : "horizontal");
+        EXPECT_LT(e.stats().max_overlap, 1e-12);
+    }
+}
+
 // (Bounce heights, momentum and energy with eps = 1 are tested for both engines alike in
 // tests/property/test_both_engines.cpp; this is the long ED-only version.)
 TEST(EdEngine, ElasticBedConservesEnergyOver1e6Events) {

@@ -164,6 +164,38 @@ TEST(EdRough, ConstantBetaFromTheLatticeStartDoesNotCollapse) {
     }
 }
 
+// The same slide with the defaults (TC model on, automatic resting speed g t_c/2): a
+// resting bead's hops last t_c, at the TC window's edge, and the landings the TC model made
+// elastic (hence smooth) once lost their friction, from 20% to 91% of them by rounding
+// (deceleration 0.05 mu g at t_c = 2.2e-6 s). Resting landings are not the TC model's.
+TEST(EdRough, ASlidingBeadDeceleratesAtMuGWithTheDefaults) {
+    for (const double tc : {1e-6, 2.2e-6, 1e-5}) {
+        const double d = 1e-3, u0 = 0.1, mu = 0.3, g = 9.81;
+        Scenario s;
+        s.particles.count = 1;
+        s.particles.diameter = d;
+        s.particles.inertia_factor = 0.4;
+        s.box.width = 0.05;
+        s.gravity = g;
+        s.contact = ContactSpec::linear(0.9, 0.9, tc);
+        s.contact.friction = mu;
+        EdOptions o;
+        o.tangential_restitution = 0.5;
+        ParticleState<2> st;
+        st.position = {Vec<2>{{5e-3, 0.5 * d}}};
+        st.velocity = {Vec<2>{{u0, 0.0}}};
+        st.diameter = {d};
+        st.mass = {s.mass_of(d)};
+        EdEngine<2> e(s, o, st);
+        // Speed at 1 ms and 5 ms, both before the stick at 2 u0/(7 mu g) = 9.7 ms.
+        e.advance_to(1e-3);
+        const double v1 = e.snapshot().velocity[0][0];
+        e.advance_to(5e-3);
+        const double v5 = e.snapshot().velocity[0][0];
+        EXPECT_NEAR((v1 - v5) / 4e-3 / (mu * g), 1.0, 0.02) << "t_c = " << tc;
+    }
+}
+
 TEST(EdRough, SlidingBeadOnThePlateEndsRolling) {
     // ED's picture of a bead on the plate: it hops with the resting speed v_rest, and each
     // landing is a Walton collision (mu = 0.3, beta0 = 0.5). While it slides, every landing

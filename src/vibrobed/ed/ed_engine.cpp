@@ -555,12 +555,16 @@ EdEngine<Dim>::scan_cell(std::int32_t i, double t, const Vec<Dim>& ri, const Vec
     const std::int32_t last_j = last.j;
     const std::uint64_t last_stamp = last.stamp;
     const double g = params_.g;
+    const bool periodic = params_.any_periodic;
     for (std::int32_t j = first; j != -1;) {
         const Bead& bj = bead[j];
         // Skip j if it is i's last collision partner and neither has changed course
         // since: their relative motion is uniform and they separate, so they cannot
-        // meet again (rounding could otherwise report a spurious contact "now").
-        if (j != i && !(j == last_j && bj.counter == last_stamp)) {
+        // meet again (rounding could otherwise report a spurious contact "now"). Across a
+        // periodic axis they can, through another image: there the partner is skipped only
+        // where it still touches (the image of the collision), below.
+        const bool last_partner = j == last_j && bj.counter == last_stamp;
+        if (j != i && (!last_partner || periodic)) {
             const double tau = t - bj.t;
             Vec<Dim> dr;
             Vec<Dim> dv;
@@ -576,7 +580,10 @@ EdEngine<Dim>::scan_cell(std::int32_t i, double t, const Vec<Dim>& ri, const Vec
                          (ed::flight_height(bj.pos.z(), bj.vel.z(), g, tau) + shift[Dim - 1]);
             else dr.z() = ri.z() - ed::flight_height(bj.pos.z(), bj.vel.z(), g, tau);
             dv.z() = vi.z() - ed::flight_vertical_velocity(bj.vel.z(), g, tau);
-            const double tp = ed::pair_collision_time(dr, dv, r_i + bj.radius);
+            const double sigma = r_i + bj.radius;
+            const double tp = last_partner && norm2(dr) <= sigma * sigma * (1.0 + 1e-6)
+                                  ? ed::never
+                                  : ed::pair_collision_time(dr, dv, sigma);
             if (t + tp < best_time) {
                 best_time = t + tp;
                 best_j = j;
@@ -811,7 +818,14 @@ bool EdEngine<Dim>::collide_with_wall(std::int32_t i, const CollisionRule& rule,
     EdState<Dim>& st = state_;
     Bead& b = st.beads[i];
     const double t = b.t;
-    const bool elastic = tc_elastic(i, t);
+    // A landing that the resting-speed rule decides (it would leave with less than
+    // min_separation_speed) is not made elastic by the TC model: the rule already keeps the
+    // bead from collapsing onto the plate, and an elastic (smooth) landing would drop its
+    // friction. A bead resting or sliding on the plate hops about t_c, at the TC window's
+    // edge, so which landings the TC model took depended on rounding.
+    const double approach = -dot(b.vel - wall_velocity, n);
+    const bool resting = min_separation_speed > 0.0 && rule.restitution * approach < min_separation_speed;
+    const bool elastic = !resting && tc_elastic(i, t);
     if (elastic) ++st.counters.tc_firings;
     const double m = st.mass[i];
     Vec<Dim> vw = wall_velocity;
