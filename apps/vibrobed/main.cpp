@@ -45,7 +45,7 @@ namespace {
 using namespace vibrobed;
 namespace fs = std::filesystem;
 
-/// Set by SIGINT, SIGTERM and SIGUSR1; the runs watch it (core/cancel.hpp), finish the step
+/// Set by SIGINT, SIGTERM, SIGHUP (the terminal closed) and SIGUSR1; the runs watch it (core/cancel.hpp), finish the step
 /// or event in hand, checkpoint and stop.
 CancelToken stop_request;
 
@@ -63,7 +63,10 @@ void install_stop_handlers() {
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = 0;
-    for (const int sig : {SIGINT, SIGTERM, SIGUSR1}) sigaction(sig, &sa, nullptr);
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGUSR1}) sigaction(sig, &sa, nullptr);
+    // A file-size limit (ulimit -f) makes a write fail with EFBIG, which is reported and
+    // cleaned up as any write error, instead of killing the process mid-file.
+    std::signal(SIGXFSZ, SIG_IGN);
 }
 
 struct CommonArgs {
@@ -122,10 +125,20 @@ class Progress {
 
 std::string default_out_dir(const std::string& scenario, EngineKind engine) {
     const std::string base = fs::path(scenario).stem().string() + "-" + engine_name(engine) + ".out";
-    if (!fs::exists(base)) return base;
+    // (The error_code forms: a name too long for the file system is bad input, below.)
+    const auto taken = [](const std::string& d) {
+        std::error_code ec;
+        const bool there = fs::exists(d, ec);
+        if (ec && ec != std::errc::no_such_file_or_directory)
+            throw InputError(fmt::format("the default output directory {} cannot be used ({}); "
+                                         "give --out",
+                                         d, ec.message()));
+        return there;
+    };
+    if (!taken(base)) return base;
     for (int k = 2;; ++k) {
         const std::string d = fmt::format("{}.{}", base, k);
-        if (!fs::exists(d)) return d;
+        if (!taken(d)) return d;
     }
 }
 
@@ -376,6 +389,15 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                 ch = '_';
         out = (fs::path(dir) / name).string();
     }
+    {
+        // The files go next to BASE: its directory must be there and writable.
+        const fs::path parent = fs::path(out).parent_path().empty() ? fs::path(".")
+                                                                    : fs::path(out).parent_path();
+        std::error_code ec;
+        if (!fs::is_directory(parent, ec) || ::access(parent.c_str(), W_OK) != 0)
+            throw InputError(fmt::format("--out {}: {} is not a writable directory", out,
+                                         parent.string()));
+    }
     draw_figure({{"panels", {panel}}, {"width", 5.5}, {"height", 4.2}}, out);
     std::cout << fmt::format("{} points: {}.png, {}.svg\n", n, out, out);
     return 0;
@@ -499,6 +521,7 @@ int main(int argc, char** argv) {
     install_stop_handlers();
     paper_options.cancel = &stop_request;
     study_options.cancel = &stop_request;
+    const int status = [&]() -> int {
     try {
         if (*run) return cmd_run(run_args, out_dir, quiet);
         if (*resume)
@@ -522,9 +545,21 @@ int main(int argc, char** argv) {
                                  "checkpoints; run the same command again to continue\n",
                                  e.reason());
         return 128 + e.reason();
+    } catch (const std::runtime_error& e) {
+        // A file, store or system error (a full disk, say): not bad input, not a bug.
+        std::cerr << "error: " << e.what() << '\n';
+        return 1;
     } catch (const std::exception& e) {
         std::cerr << "internal error: " << e.what() << '\n';
         return 1;
     }
     return 1;
+    }();
+    // What was printed for a pipe or file must have arrived (a full disk, /dev/full).
+    std::cout.flush();
+    if (!std::cout) {
+        std::cerr << "error: the standard output could not be written\n";
+        return status == 0 ? 1 : status;
+    }
+    return status;
 }

@@ -10,6 +10,7 @@
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/runner/checkpoint.hpp"
 #include "vibrobed/runner/run.hpp"
+#include "vibrobed/runner/run_output.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
 
 #include <cstdlib>
@@ -298,6 +299,45 @@ TEST_F(Checkpoint, FramesTurnedOnInAnExtensionStartWhereItReopens) {
     (void)run_scenario(resume_config(f, {"run.measure_cycles=8", "output.snapshot_interval=2"}, path()),
                        rcb);
     EXPECT_EQ(frames, (std::vector<std::size_t>{4, 6, 8}));
+}
+
+// A run that fails takes away what it wrote (its checkpoint), nothing else: files another
+// process or the user put into its directory meanwhile stay (all of them were deleted).
+TEST_F(Checkpoint, AFailedRunRemovesOnlyItsOwnFiles) {
+    const fs::path out = dir_ / "out";
+    RunCallbacks cb;
+    std::size_t calls = 0;
+    cb.progress = [&](double) {
+        if (++calls == 3) {
+            std::ofstream(out / "notes.txt") << "mine";
+            throw SimulationError("a breakdown");
+        }
+    };
+    EXPECT_THROW((void)run_into_directory(parse_scenario(bed_toml("md", false, 4)), out.string(), cb),
+                 SimulationError);
+    EXPECT_TRUE(fs::exists(out / "notes.txt"));
+    EXPECT_FALSE(fs::exists(out / "checkpoint"));
+}
+
+// One process writes a run directory at a time: a run into a directory another holds is
+// refused before it writes anything (two runs on one --out used to mix their files).
+TEST_F(Checkpoint, ARunDirectoryHeldByAnotherProcessIsRefused) {
+    const fs::path out = dir_ / "held";
+    fs::create_directories(out);
+    {
+        const DirectoryLock other(out.string(), "--out");
+        try {
+            (void)run_into_directory(parse_scenario(bed_toml("md", false, 4)), out.string(), {});
+            FAIL() << "a held directory was written";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("another vibrobed process"), std::string::npos)
+                << e.what();
+        }
+        EXPECT_TRUE(fs::is_empty(out));
+    }
+    // Released: the run goes ahead.
+    EXPECT_NO_THROW((void)run_into_directory(parse_scenario(bed_toml("md", false, 4)), out.string(), {}));
+    EXPECT_TRUE(fs::exists(out / "summary.json"));
 }
 
 // A run stopped by a signal stops after the phase-zero sample of a cycle, which is then

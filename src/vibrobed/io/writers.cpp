@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <regex>
 #include <stdexcept>
+#include <sys/file.h>
 #include <unistd.h>
 #include <vector>
 
@@ -87,6 +88,27 @@ bool prepare_output_directory(const std::string& dir) {
         throw InputError(fmt::format("--out {}: cannot be created ({})", dir, e.what()));
     }
     return true;
+}
+
+DirectoryLock::DirectoryLock(const std::string& dir, const std::string& option) {
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0)
+        throw InputError(fmt::format("{} {}: cannot be opened ({})", option, dir, std::strerror(errno)));
+    while (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+        if (errno == EINTR) continue;
+        const int err = errno;
+        ::close(fd_);
+        fd_ = -1;
+        if (err == EWOULDBLOCK)
+            throw InputError(fmt::format("{} {}: another vibrobed process is writing there; wait "
+                                         "for it or choose another directory",
+                                         option, dir));
+        throw InputError(fmt::format("{} {}: cannot be locked ({})", option, dir, std::strerror(err)));
+    }
+}
+
+DirectoryLock::~DirectoryLock() {
+    if (fd_ >= 0) ::close(fd_); // releases the lock
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {

@@ -15,6 +15,20 @@ namespace vibrobed {
 /// nothing already written is ever overwritten. Returns true if it created the directory.
 bool prepare_output_directory(const std::string& dir);
 
+/// An exclusive claim on a run directory while a run or resume writes into it (flock on the
+/// directory itself, released when the process ends, however it ends). Throws InputError
+/// naming `option` when another process holds it.
+class DirectoryLock {
+  public:
+    DirectoryLock(const std::string& dir, const std::string& option);
+    ~DirectoryLock();
+    DirectoryLock(const DirectoryLock&) = delete;
+    DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+  private:
+    int fd_ = -1;
+};
+
 /// Writes content to path atomically and durably: a temporary path.PID-K.tmp of this
 /// process's own is written and fsynced, its directory fsynced, then it is renamed to path
 /// and the directory fsynced again. After a crash at any moment path is either absent (or

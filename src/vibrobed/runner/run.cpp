@@ -394,6 +394,19 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const Par
         last_save = Clock::now();
         last_saved_cycles = static_cast<std::size_t>(s.transient_done) + s.cycles.size();
     };
+    // A periodic or final checkpoint that cannot be written (a full disk) does not cost the
+    // run: it goes on, and its results are written (or rescued) with a warning. Only the
+    // checkpoint of a stop must be written, or the stop loses the run's state.
+    std::string checkpoint_failure;
+    auto save_or_note = [&](const SamplerState& s) {
+        try {
+            save(s);
+        } catch (const std::runtime_error& e) {
+            if (checkpoint_failure.empty()) checkpoint_failure = e.what();
+            last_save = Clock::now();
+            last_saved_cycles = static_cast<std::size_t>(s.transient_done) + s.cycles.size();
+        }
+    };
     auto on_cycle = [&](const SamplerState& s) {
         if (policy.path.empty()) return;
         const std::size_t done = static_cast<std::size_t>(s.transient_done) + s.cycles.size();
@@ -402,7 +415,7 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const Par
                              ? done % policy.interval_cycles == 0
                              : std::chrono::duration<double>(Clock::now() - last_save).count() >=
                                    policy.wall_interval;
-        if (due) save(s);
+        if (due) save_or_note(s);
     };
     auto fill = [&](RunResult& r) {
         r.measurement = measurement_of(st, plan, engine.stats().collisions);
@@ -430,8 +443,12 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const Par
         }
         throw;
     }
-    save(st); // at the end: a finished run can be extended
+    save_or_note(st); // at the end: a finished run can be extended
     fill(out);
+    if (!checkpoint_failure.empty())
+        out.warnings.push_back(fmt::format("a checkpoint could not be written ({}): the run "
+                                           "cannot be resumed or extended from its last state",
+                                           checkpoint_failure));
 }
 
 /// run_scenario in D dimensions.

@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <unistd.h>
 #include <fmt/format.h>
 #include <memory>
 #include <optional>
@@ -57,6 +58,14 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
     // A resumed run continues in its own directory; a new one needs a new or empty one.
     const bool resuming = callbacks.resume != nullptr;
     const bool created = resuming ? false : prepare_output_directory(out_dir);
+    // One process writes a run directory at a time: a second run (or resume) into it is
+    // refused while the first holds the claim, and a new run checks again, under the claim,
+    // that the directory is still empty (another run may have filled it meanwhile).
+    const DirectoryLock claim(out_dir, resuming ? "resume" : "--out");
+    if (!resuming && !fs::is_empty(out_dir))
+        throw InputError(fmt::format("--out {}: exists and is not empty; nothing is "
+                                     "overwritten, choose a new directory",
+                                     out_dir));
     const auto scenario_json = resolved_json(c);
     const fs::path dir(out_dir);
     std::optional<AnyTrajectoryWriter> trajectory;
@@ -95,15 +104,23 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
         // temporary (the frames so far, which a resume continues) stay.
         throw;
     } catch (...) {
-        // Nothing of a failed new run is left behind: the directory was empty (or new)
-        // before the run, so whatever is in it now (a trajectory's temporaries, a
-        // checkpoint) is the run's. A failed resume leaves the directory as it was, with
-        // the checkpoints it wrote.
+        // Nothing of a failed new run is left behind: its checkpoint, the trajectory's
+        // temporaries and this process's unfinished temporaries go, and the directory if
+        // the run made it and nothing else is in it. Files someone else put there while the
+        // run went on stay. A failed resume leaves the directory as it was, with the
+        // checkpoints it wrote.
         trajectory.reset();
         if (!resuming) {
             std::error_code ec;
-            for (const auto& e : fs::directory_iterator(out_dir, ec)) fs::remove_all(e.path(), ec);
-            if (created) fs::remove(out_dir, ec);
+            const std::string own = fmt::format(".{}-", ::getpid());
+            for (const auto& e : fs::directory_iterator(out_dir, ec)) {
+                const std::string name = e.path().filename().string();
+                const bool temporary = name.ends_with(".tmp") && name.find(own) != std::string::npos;
+                if (name == "checkpoint" || name == "snapshots.xyz.tmp" ||
+                    name == "trajectory.h5.tmp" || name == "trajectory.tmp" || temporary)
+                    fs::remove_all(e.path(), ec);
+            }
+            if (created) fs::remove(out_dir, ec); // only if empty
         }
         throw;
     }
