@@ -284,6 +284,28 @@ TEST_F(Checkpoint, ResumeMayChangeOnlyMeasureCyclesAndOutput) {
     EXPECT_THROW((void)resume_config(f, {"output.profile_bins=7"}, path()), InputError);
 }
 
+// Stopped in the warm-up, nothing is measured yet: the partial summary's averages are null,
+// not 0 (which read as h_cm = 0 and delta_h = -h_cm0).
+TEST_F(Checkpoint, APartialSummaryBeforeTheMeasurementHasNoAverages) {
+    const RunConfig c = parse_scenario(bed_toml("md", false, 4));
+    CancelToken token;
+    std::size_t calls = 0;
+    RunCallbacks cb;
+    cb.cancel = &token;
+    cb.checkpoint.path = path();
+    cb.progress = [&](double) {
+        if (++calls == 2) token.request(15);
+    };
+    nlohmann::json partial;
+    cb.interrupted = [&](const RunResult& r) { partial = partial_summary_json(c, r); };
+    EXPECT_THROW((void)run_scenario(c, cb), Cancelled);
+    ASSERT_TRUE(partial.is_object());
+    EXPECT_FALSE(partial["complete"].get<bool>());
+    for (const char* k : {"h_cm_phase0", "delta_h", "h_cm_mean", "kinetic_energy"})
+        EXPECT_TRUE(partial[k].is_null()) << k << " = " << partial[k];
+    EXPECT_EQ(partial["h_cm0"], summary_json(c, run_scenario(c))["h_cm0"]);
+}
+
 // A finished run without frames extended with them: the frames are those of the longer
 // run from the extension's first instant on, the shorter run's closing one included (the
 // instant the extension reopens at).

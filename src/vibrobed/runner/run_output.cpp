@@ -179,6 +179,16 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
 
 nlohmann::json partial_summary_json(const RunConfig& c, const RunResult& r) {
     nlohmann::json j = summary_json(c, r);
+    // Stopped before the first measured sample: the averages are unknown, not 0 (h_cm 0 and
+    // delta_h = -h_cm0 would read as a measurement).
+    if (r.measurement.samples == 0)
+        for (const char* k : {"h_cm_phase0", "h_cm_phase0_error", "h_cm_mean", "h_cm_mean_error",
+                              "delta_h", "delta_h_error", "delta_h_mean", "kinetic_energy",
+                              "potential_energy", "elastic_energy", "mean_square_speed",
+                              "rotational_energy", "translational_temperature",
+                              "rotational_temperature", "temperature_ratio", "mean_spin",
+                              "spin_rms", "t_ev", "sigma", "sigma_paper_estimate"})
+            if (j.contains(k)) j[k] = nullptr;
     j["complete"] = false;
     j["progress"] = {{"transient_cycles_done", r.transient_cycles_done},
                      {"measure_cycles_done", r.measure_cycles_done},
