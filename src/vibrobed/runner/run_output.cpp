@@ -71,7 +71,8 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
     std::optional<AnyTrajectoryWriter> trajectory;
     RunResult r;
     try {
-        check_output_directory(out_dir, estimate_resources(c, false).output_bytes);
+        check_output_directory(out_dir, estimate_resources(c, false).output_bytes,
+                               resuming ? "resume" : "--out");
         // A writer of the run's dimension (io/trajectory.hpp), fed with the runner's frames.
         if (c.output.snapshot_interval > 0) {
             const std::size_t earlier =
