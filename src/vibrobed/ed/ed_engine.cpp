@@ -769,7 +769,8 @@ CollisionRule EdEngine<Dim>::rule_for(const CollisionRule& rule, bool jam) {
     // where the beads are in lasting contact) its tangential impulse stays finite as the
     // normal one goes to zero, and a bead between a wall and a neighbour then turns spin
     // into normal motion without end (an inelastic collapse the TC window never sees). Such
-    // collisions are smooth; Walton's rule limits itself (|J_t| <= mu J_n), docs/ed.md.
+    // collisions are smooth; Walton's rule limits itself (|J_t| <= mu J_n) (docs/physics.md,
+    // "The TC model").
     CollisionRule r = rule;
     if (jam && r.tangential == TangentialRule::constant) r.tangential = TangentialRule::smooth;
     return r;
