@@ -205,6 +205,12 @@ int cmd_slurm(const SlurmArgs& a) {
 int cmd_collect(const CollectArgs& a) {
     if (!fs::is_directory(a.out_dir))
         throw InputError(fmt::format("{}: not a sweep directory", a.out_dir));
+    // A sweep directory has runs/ (sweep, sweep slurm); a run's own directory, or any
+    // other, gets no store made in it.
+    if (!fs::is_directory(fs::path(a.out_dir) / "runs"))
+        throw InputError(fmt::format("{}: not a sweep directory (it has no runs/; a sweep or "
+                                     "sweep slurm makes one)",
+                                     a.out_dir));
     ResultsStore store(store_path_for(a.out_dir, a.store));
     const CollectReport r = collect_run_directories(a.out_dir, store);
     for (const auto& w : r.invalid) std::cerr << "warning: skipped " << w << '\n';

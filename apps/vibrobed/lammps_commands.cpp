@@ -44,11 +44,24 @@ void print_result(const LammpsImport& run, const std::string& out_dir) {
     std::cout << "results in " << out_dir << '\n';
 }
 
+/// Makes or checks a new or empty --out and claims it for this process while it writes, as
+/// `run` does (a second vibrobed process writing there is refused); under the claim it
+/// checks again that the directory is still empty.
+std::unique_ptr<DirectoryLock> claim_new_directory(const std::string& dir) {
+    prepare_output_directory(dir);
+    auto claim = std::make_unique<DirectoryLock>(dir, "--out");
+    if (!fs::is_empty(dir))
+        throw InputError(fmt::format("--out {}: exists and is not empty; nothing is "
+                                     "overwritten, choose a new directory",
+                                     dir));
+    return claim;
+}
+
 int cmd_export(const ExportArgs& a) {
     RunConfig c = load_scenario_file(a.scenario, a.sets);
     check_lammps_export(c);
     const LammpsDeck deck = make_lammps_deck(c);
-    prepare_output_directory(a.out_dir);
+    const auto claim = claim_new_directory(a.out_dir);
     write_lammps_deck(deck, a.out_dir);
     const LammpsPlan& p = deck.plan;
     std::cout << fmt::format("{}/{}: {} beads ({}D), {} steps of {:.6g} s ({} per cycle), "
@@ -66,8 +79,13 @@ int cmd_export(const ExportArgs& a) {
 int cmd_import(const ImportArgs& a) {
     const LammpsImport run = import_lammps(a.dir);
     std::string out = a.out_dir;
-    if (out.empty()) out = a.dir;
-    else prepare_output_directory(out);
+    std::unique_ptr<DirectoryLock> claim;
+    if (out.empty()) {
+        out = a.dir;
+        claim = std::make_unique<DirectoryLock>(out, "import");
+    } else {
+        claim = claim_new_directory(out);
+    }
     write_lammps_results(run, out);
     print_result(run, out);
     return 0;
@@ -78,7 +96,7 @@ int cmd_import(const ImportArgs& a) {
 int run_on_lammps(const RunConfig& config, const std::string& out_dir) {
     check_lammps_export(config);
     check_lammps_programs(config.lammps);
-    prepare_output_directory(out_dir);
+    const auto claim = claim_new_directory(out_dir);
     const LammpsImport run = run_lammps(config, (fs::path(out_dir) / "lammps").string());
     write_lammps_results(run, out_dir);
     print_result(run, out_dir);

@@ -249,6 +249,12 @@ TEST_F(SweepCli, ShardsThroughTheClusterPathCollectToTheSameStoreAsTheLocalPool)
     r = cli("sweep collect " + cluster); // idempotent
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("0 runs added, 12 already stored"), std::string::npos) << r.out;
+    // A directory without runs/ (here one run's own) is no sweep: no store is made in it.
+    const std::string one_run = cluster + "/runs/" + fs::directory_iterator(cluster + "/runs")->path().filename().string();
+    r = cli("sweep collect " + one_run);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("not a sweep directory"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(one_run + "/sweep.sqlite"));
 
     const ResultsStore a(local + "/sweep.sqlite", ResultsStore::Mode::read_only);
     const ResultsStore b(cluster + "/sweep.sqlite", ResultsStore::Mode::read_only);

@@ -154,11 +154,18 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
                       const std::function<void(const SweepProgress&)>& progress) {
     SweepReport rep;
     rep.planned = plan.size();
+    // What existed before: a sweep refused below (no space) takes away only what it made.
+    std::error_code existed_ec;
+    const fs::path runs_dir = fs::path(o.out_dir) / "runs";
+    const std::string store_file = store_path_for(o.out_dir, o.store_path);
+    const bool out_existed = fs::exists(o.out_dir, existed_ec);
+    const bool runs_existed = fs::exists(runs_dir, existed_ec);
+    const bool store_existed = fs::exists(store_file, existed_ec);
     prepare_sweep_directory(o.out_dir);
     std::unique_ptr<ResultsStore> store;
     std::vector<const PlannedRun*> todo;
     if (o.use_store) {
-        store = std::make_unique<ResultsStore>(store_path_for(o.out_dir, o.store_path));
+        store = std::make_unique<ResultsStore>(store_file);
         const auto stored = store->run_ids();
         for (const auto& p : plan) {
             if (stored.count(p.run_id)) {
@@ -189,7 +196,19 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
         output += (o.use_store ? 2.0 : 1.0) * p->estimate.output_bytes;
         largest = std::max(largest, p->estimate.memory_bytes);
     }
-    if (!todo.empty()) check_output_directory(o.out_dir, output, "--out");
+    if (!todo.empty()) {
+        try {
+            check_output_directory(o.out_dir, output, "--out");
+        } catch (const InputError&) {
+            store.reset();
+            if (o.use_store && !store_existed)
+                for (const char* suffix : {"", "-journal", "-wal", "-shm"})
+                    fs::remove(store_file + suffix, existed_ec);
+            if (!runs_existed) fs::remove(runs_dir, existed_ec); // only if empty
+            if (!out_existed) fs::remove(o.out_dir, existed_ec);
+            throw;
+        }
+    }
     if (!o.limits.force && o.limits.memory_bytes && largest > 0.0) {
         const auto fit =
             static_cast<std::size_t>(std::max(1.0, std::floor(*o.limits.memory_bytes / largest)));

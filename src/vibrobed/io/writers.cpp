@@ -54,7 +54,7 @@ void commit_file(const std::string& tmp, const std::string& path) {
     sync_path(dir);
 }
 
-void create_directories_durably(const std::string& dir) {
+std::vector<std::string> create_directories_durably(const std::string& dir) {
     // Create from the outermost missing ancestor inwards, syncing each new entry's parent.
     std::vector<fs::path> missing;
     fs::path start = fs::path(dir).lexically_normal();
@@ -69,9 +69,12 @@ void create_directories_durably(const std::string& dir) {
         if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", it->string(), ec.message()));
         sync_path(parent_of(it->string()));
     }
+    std::vector<std::string> made;
+    for (const auto& p : missing) made.push_back(p.string());
+    return made;
 }
 
-bool prepare_output_directory(const std::string& dir) {
+std::vector<std::string> prepare_output_directory(const std::string& dir) {
     std::error_code ec;
     if (fs::exists(dir, ec)) {
         if (!fs::is_directory(dir, ec))
@@ -80,14 +83,19 @@ bool prepare_output_directory(const std::string& dir) {
             throw InputError(fmt::format("--out {}: exists and is not empty; nothing is "
                                          "overwritten, choose a new directory",
                                          dir));
-        return false;
+        return {};
     }
     try {
-        create_directories_durably(dir);
+        return create_directories_durably(dir);
     } catch (const std::runtime_error& e) {
         throw InputError(fmt::format("--out {}: cannot be created ({})", dir, e.what()));
     }
-    return true;
+}
+
+void remove_created_directories(const std::vector<std::string>& made) {
+    std::error_code ec;
+    for (const auto& d : made)
+        if (!fs::remove(d, ec)) return; // not empty (or gone): its parents are not ours alone
 }
 
 DirectoryLock::DirectoryLock(const std::string& dir, const std::string& option) {

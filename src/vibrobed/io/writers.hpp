@@ -8,12 +8,18 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace vibrobed {
 
-/// Creates the output directory; throws InputError if it exists and is not empty, so
-/// nothing already written is ever overwritten. Returns true if it created the directory.
-bool prepare_output_directory(const std::string& dir);
+/// Creates the output directory (and its missing parents); throws InputError if it exists
+/// and is not empty, so nothing already written is ever overwritten. Returns the
+/// directories it created, innermost first (none if dir existed).
+std::vector<std::string> prepare_output_directory(const std::string& dir);
+
+/// Removes the directories prepare_output_directory made (its result), innermost first,
+/// each only if empty; stops at the first that is not.
+void remove_created_directories(const std::vector<std::string>& made);
 
 /// An exclusive claim on a run directory while a run or resume writes into it (flock on the
 /// directory itself, released when the process ends, however it ends). Throws InputError
@@ -49,8 +55,8 @@ void commit_file(const std::string& tmp, const std::string& path);
 void sync_path(const std::string& path);
 
 /// create_directories that also fsyncs the parent of every directory it creates, so the
-/// new directories survive a crash.
-void create_directories_durably(const std::string& dir);
+/// new directories survive a crash. Returns the directories it created, innermost first.
+std::vector<std::string> create_directories_durably(const std::string& dir);
 
 /// "# vibrobed VERSION engine=E seed=S" and "# scenario: {json}" lines for CSV/XYZ files.
 std::string comment_header(const nlohmann::json& scenario);

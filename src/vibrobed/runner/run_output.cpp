@@ -57,7 +57,8 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
                              const RunCallbacks& callbacks, RunOutput* where) {
     // A resumed run continues in its own directory; a new one needs a new or empty one.
     const bool resuming = callbacks.resume != nullptr;
-    const bool created = resuming ? false : prepare_output_directory(out_dir);
+    const std::vector<std::string> created =
+        resuming ? std::vector<std::string>{} : prepare_output_directory(out_dir);
     // One process writes a run directory at a time: a second run (or resume) into it is
     // refused while the first holds the claim, and a new run checks again, under the claim,
     // that the directory is still empty (another run may have filled it meanwhile).
@@ -106,8 +107,8 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
         throw;
     } catch (...) {
         // Nothing of a failed new run is left behind: its checkpoint, the trajectory's
-        // temporaries and this process's unfinished temporaries go, and the directory if
-        // the run made it and nothing else is in it. Files someone else put there while the
+        // temporaries and this process's unfinished temporaries go, and the directories
+        // the run made (a new --out and its new parents) if nothing else is in them. Files someone else put there while the
         // run went on stay. A failed resume leaves the directory as it was, with the
         // checkpoints it wrote.
         trajectory.reset();
@@ -121,7 +122,7 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
                     name == "trajectory.h5.tmp" || name == "trajectory.tmp" || temporary)
                     fs::remove_all(e.path(), ec);
             }
-            if (created) fs::remove(out_dir, ec); // only if empty
+            remove_created_directories(created); // each only if empty
         }
         throw;
     }
