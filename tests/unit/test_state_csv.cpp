@@ -213,3 +213,19 @@ TEST(StateCsv, ReadingIsLimitedInSize) {
     // at most 24 characters, commas and a newline.
     EXPECT_GT(max_state_csv_bytes, 1'000'000u * (10u * 24u + 10u));
 }
+
+// Messages show a file's name in full and UTF-8 as it is; a field's garbage is cut and its
+// control characters and invalid bytes become '?' (so that a message stays one line).
+TEST(StateCsv, MessagesShowNamesInFullAndUtf8AsItIs) {
+    const std::string name = "/data/Messreihe Übergang/" + std::string(60, 'a') + "/kugeln.csv";
+    try {
+        (void)read_state_csv(name, 2);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.value().value_or(""), "\"" + name + "\"");
+    }
+    const auto msg = error_of("x,z,vx,vz,diameter\n1e-3,5e-4,0,\xc3\xa9\x01\xff,1e-3\n");
+    EXPECT_NE(msg.find("\"\xc3\xa9??\" is not a number"), std::string::npos) << msg;
+    const auto cut = error_of("x,z,vx,vz,diameter\n1e-3,5e-4,0," + std::string(50, 'q') + ",1e-3\n");
+    EXPECT_NE(cut.find("\"" + std::string(40, 'q') + "...\""), std::string::npos) << cut;
+}

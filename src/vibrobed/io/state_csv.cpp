@@ -49,12 +49,34 @@ std::string_view trim(std::string_view s) {
     return s;
 }
 
-std::string shown_text(std::string_view s) {
-    // Long or binary garbage is cut so that a message stays one short line.
-    std::string out;
-    for (const char c : s.substr(0, 40)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
-    return "\"" + out + (s.size() > 40 ? "...\"" : "\"");
+/// Length of the valid UTF-8 sequence of a printable character at s[i] (0 if none: a
+/// control character, a stray or truncated byte).
+std::size_t printable_at(std::string_view s, std::size_t i) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    if (b >= 0x20 && b < 0x7f) return 1;
+    const std::size_t n = (b >= 0xc2 && b <= 0xdf) ? 2 : (b >= 0xe0 && b <= 0xef) ? 3
+                        : (b >= 0xf0 && b <= 0xf4) ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return 0;
+    for (std::size_t k = 1; k < n; ++k)
+        if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
+    return n;
 }
+
+/// s in quotes for a one-line message: UTF-8 text as it is, control characters and invalid
+/// bytes as '?', cut after `limit` characters (long or binary garbage stays one short line).
+std::string shown_text(std::string_view s, std::size_t limit = 40) {
+    std::string out;
+    std::size_t i = 0, shown = 0;
+    for (; i < s.size() && shown < limit; ++shown) {
+        const std::size_t n = printable_at(s, i);
+        out += n ? s.substr(i, n) : std::string_view("?");
+        i += n ? n : 1;
+    }
+    return "\"" + out + (i < s.size() ? "...\"" : "\"");
+}
+
+/// A file name in a message: long paths in full (up to 400 characters).
+std::string shown_path(std::string_view s) { return shown_text(s, 400); }
 
 std::string list(const std::vector<std::string>& v) {
     std::string s;
@@ -95,7 +117,7 @@ template <int Dim> class Parser {
 
   private:
     [[noreturn]] void fail(const std::string& rule) const {
-        throw InputError(key_, shown_text(name_), rule);
+        throw InputError(key_, shown_path(name_), rule);
     }
 
     void header(std::string_view t, std::size_t lineno) {
@@ -213,7 +235,7 @@ class Reader {
             const auto nl = chunk.find('\n');
             const std::string_view piece = chunk.substr(0, nl);
             if (pending_.size() + piece.size() > max_state_csv_line)
-                throw InputError(key_, shown_text(name_),
+                throw InputError(key_, shown_path(name_),
                                  fmt::format("line {} is longer than {}: not a state CSV file",
                                              lineno_ + 1,
                                              byte_text(static_cast<double>(max_state_csv_line))));
@@ -258,7 +280,7 @@ class Reader {
         // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first line.
         if (lineno_ == 1 && line.starts_with("\xEF\xBB\xBF")) line.remove_prefix(3);
         if (line.find('\0') != std::string_view::npos)
-            throw InputError(key_, shown_text(name_),
+            throw InputError(key_, shown_path(name_),
                              fmt::format("line {} holds a NUL byte: not a text file", lineno_));
         std::visit(
             [&](auto& p) {
@@ -329,11 +351,11 @@ StateFile read_state_csv(const std::string& path, int dim, const std::string& ke
     namespace fs = std::filesystem;
     std::error_code ec;
     const auto st = fs::status(path, ec);
-    if (ec || !fs::exists(st)) throw InputError(key, shown_text(path), "the file does not exist");
+    if (ec || !fs::exists(st)) throw InputError(key, shown_path(path), "the file does not exist");
     if (fs::is_directory(st))
-        throw InputError(key, shown_text(path), "is a directory, not a CSV file");
+        throw InputError(key, shown_path(path), "is a directory, not a CSV file");
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(key, shown_text(path), "the file cannot be read");
+    if (!in) throw InputError(key, shown_path(path), "the file cannot be read");
     Reader r(dim, path, key);
     std::string buf(std::size_t{1} << 16, '\0');
     std::size_t total = 0;
@@ -342,12 +364,12 @@ StateFile read_state_csv(const std::string& path, int dim, const std::string& ke
         const auto n = static_cast<std::size_t>(in.gcount());
         total += n;
         if (total > limit)
-            throw InputError(key, shown_text(path),
+            throw InputError(key, shown_path(path),
                              fmt::format("larger than the limit of {} for a state CSV file",
                                          byte_text(static_cast<double>(limit))));
         r.feed(std::string_view(buf.data(), n));
     }
-    if (in.bad()) throw InputError(key, shown_text(path), "read error");
+    if (in.bad()) throw InputError(key, shown_path(path), "read error");
     return r.finish();
 }
 
@@ -362,7 +384,7 @@ std::string write_state_csv(const Snapshot<Dim>& s, const std::vector<std::strin
 
 template <int Dim> ParticleState<Dim> state_of(const StateFile& f) {
     if (const auto* s = std::get_if<ParticleState<Dim>>(&f.state)) return *s;
-    throw InputError("particles.initial", shown_text(f.path),
+    throw InputError("particles.initial", shown_path(f.path),
                      fmt::format("was read as a {}D state, not {}D", f.state.index() + 1, Dim));
 }
 
