@@ -156,6 +156,7 @@ int cmd_check(const CommonArgs& a, bool json) {
     const RunConfig c = load(a);
     const PreflightReport pre = preflight(c, default_limits(a.force));
     const DerivedParameters d = derived_parameters(c);
+    for (const auto& w : pre.warnings) std::cerr << "warning: " << w << '\n';
     if (json) {
         nlohmann::json j;
         j["scenario"] = resolved_json(c);

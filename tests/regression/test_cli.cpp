@@ -107,6 +107,18 @@ TEST_F(Cli, CheckPrintsDerivedParameters) {
     EXPECT_LT(j["derived"]["timestep"].get<double>(), 5e-5 / 40.0);
 }
 
+// check warns of what the run would warn about before it starts: a time step above t_c/40.
+TEST_F(Cli, CheckWarnsOfATimeStepAboveTheTenthOfTheContactTimeBound) {
+    const auto sc = write("bed.toml", kSmallBed);
+    auto r = run("check " + sc.string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("t_c/40"), std::string::npos) << r.err;
+    r = run("check " + sc.string() + " --set md.timestep=2e-6");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("warning: time step "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(" s exceeds t_c/40 = 1.25e-06 s"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, BadInputExitsWithStatus2AndNamesTheKey) {
     struct Case {
         std::string set, key;

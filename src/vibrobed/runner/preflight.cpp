@@ -6,6 +6,7 @@
 #include "vibrobed/io/text_file.hpp"
 #include "vibrobed/md/md_engine.hpp"
 #include "vibrobed/observe/com_height.hpp"
+#include "vibrobed/runner/run.hpp"
 #include "vibrobed/scenario/state_validation.hpp"
 
 #include <algorithm>
@@ -570,6 +571,9 @@ PreflightReport preflight(const RunConfig& c, const ResourceLimits& limits) {
     check_engine_parameters(c, speed_bound);
     rep.estimate = estimate_resources(c, true, speed_bound);
     with_value([&] { check_resources(rep.estimate, limits); });
+    if (c.engine == EngineKind::md)
+        if (auto w = md_timestep_warning(c, resolved_md_options(c).timestep, speed_bound))
+            rep.warnings.push_back(std::move(*w));
     return rep;
 }
 

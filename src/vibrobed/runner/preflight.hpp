@@ -88,6 +88,8 @@ struct PreflightReport {
     /// Number of beads N.
     std::size_t beads = 0;
     ResourceEstimate estimate;
+    /// What the run would warn about before it starts (an MD time step above t_c/40).
+    std::vector<std::string> warnings;
 };
 
 /// Checks everything that can fail before a run starts: the scenario, the engine's derived

@@ -187,6 +187,14 @@ SamplingPlan sampling_plan(const RunConfig& c) {
     return p;
 }
 
+std::optional<std::string> md_timestep_warning(const RunConfig& c, double timestep,
+                                               double speed_bound) {
+    const double tcmin = md_min_contact_time(c.scenario, speed_bound);
+    if (!(timestep > tcmin / 40.0)) return std::nullopt;
+    return fmt::format("time step {:.3g} s exceeds t_c/40 = {:.3g} s (the paper's bound)",
+                       timestep, tcmin / 40.0);
+}
+
 MdOptions resolved_md_options(const RunConfig& c) {
     MdOptions o = c.md;
     o.threads = c.run.threads.value_or(0);
@@ -481,11 +489,8 @@ template <int D> RunResult run_in(const RunConfig& c, const RunCallbacks& cb) {
                                  fmt::format("{}", saved->timestep) + " s)");
             o.timestep = saved->timestep;
         }
-        const double tcmin = md_min_contact_time(c.scenario, initial_speed_bound(init, c.scenario.gravity));
-        if (o.timestep > tcmin / 40.0)
-            out.warnings.push_back(fmt::format(
-                "time step {:.3g} s exceeds t_c/40 = {:.3g} s (the paper's bound)", o.timestep,
-                tcmin / 40.0));
+        if (auto w = md_timestep_warning(c, o.timestep, initial_speed_bound(init, c.scenario.gravity)))
+            out.warnings.push_back(std::move(*w));
         SamplerState st = saved ? std::move(saved->sampler) : SamplerState{};
         const double wall_before = saved ? saved->wall_seconds : 0.0;
         MdEngine<D> engine = saved ? restored_engine<MdEngine<D>>(where, c.scenario, o, init,

@@ -77,6 +77,12 @@ SamplingPlan sampling_plan(const RunConfig& config);
 /// (every core when not given).
 MdOptions resolved_md_options(const RunConfig& config);
 
+/// The warning of an MD time step above the paper's bound t_c/40 (t_c the shortest contact
+/// time of the scenario at the initial state's speeds, speed_bound as initial_speed_bound),
+/// or nullopt. The run reports it, and so does preflight (vibrobed check).
+std::optional<std::string> md_timestep_warning(const RunConfig& config, double timestep,
+                                               double speed_bound);
+
 /// Derived parameters of a configuration, without running (vibrobed check).
 DerivedParameters derived_parameters(const RunConfig& config);
 
