@@ -106,3 +106,52 @@ TEST(Sampler, PhaseZeroAndTimeAverage) {
     EXPECT_EQ(frames, 3); // cycles 0, 5, 10
     EXPECT_DOUBLE_EQ(e.time(), 13.0);
 }
+
+namespace {
+/// An engine that collides at a steady 1000 pair collisions per second and is stopped (as
+/// by a signal) at stop_at, within a cycle.
+struct CollidingEngine : FakeEngine {
+    CancelToken* cancel = nullptr;
+    double stop_at = 0.0;
+    void advance_to(double tt) {
+        t = tt;
+        if (t >= stop_at) cancel->request(15);
+    }
+    EngineStats stats() const {
+        EngineStats s;
+        s.collisions.pair = static_cast<std::uint64_t>(std::llround(1000.0 * t));
+        return s;
+    }
+};
+} // namespace
+
+// A measurement stopped within a cycle counts the collisions of the cycles it completed,
+// the interval its measured_time covers, so that their rate (t_ev, sigma) is not biased by
+// the part of a cycle.
+TEST(Sampler, AStoppedMeasurementCountsTheCollisionsOfItsCompletedCycles) {
+    CancelToken token;
+    CollidingEngine e;
+    e.cancel = &token;
+    e.stop_at = 5.5; // 2 transient cycles, then 3 measured and half of the fourth
+    SamplingPlan plan;
+    plan.period = 1.0;
+    plan.transient_cycles = 2;
+    plan.measure_cycles = 10;
+    plan.samples_per_cycle = 8;
+    SamplerState st;
+    EXPECT_THROW(sample_from(e, plan, st, [](const auto&, std::size_t) {}, [](double) {},
+                             [](const SamplerState&) {}, &token),
+                 Cancelled);
+    const Measurement m = measurement_of(st, plan);
+    EXPECT_EQ(m.cycles.size(), 3u);
+    EXPECT_DOUBLE_EQ(m.measured_time, 3.0);
+    EXPECT_EQ(m.collisions.pair, 3000u);
+    // A complete run counts all of its cycles.
+    CollidingEngine whole;
+    whole.cancel = &token;
+    whole.stop_at = 1e9;
+    token.clear();
+    const Measurement full = sample(whole, plan, [](const auto&, std::size_t) {}, [](double) {});
+    EXPECT_EQ(full.collisions.pair, 10000u);
+    EXPECT_DOUBLE_EQ(full.measured_time, 10.0);
+}

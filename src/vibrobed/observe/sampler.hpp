@@ -164,10 +164,11 @@ struct SamplerState {
     }
 };
 
-/// The measurement so far (complete once every sample is taken). collisions_now: the
-/// engine's collision counts now.
-inline Measurement measurement_of(const SamplerState& st, const SamplingPlan& plan,
-                                  const CollisionCounts& collisions_now) {
+/// The measurement so far (complete once every sample is taken). Its collisions are those
+/// of the measured cycles completed, the interval measured_time covers (a run stopped within
+/// a cycle has counted part of that cycle's collisions, which t_ev would set against a time
+/// without them).
+inline Measurement measurement_of(const SamplerState& st, const SamplingPlan& plan) {
     Measurement m;
     m.profile = st.profile;
     m.transient_max_overlap = st.transient_max_overlap;
@@ -184,7 +185,7 @@ inline Measurement measurement_of(const SamplerState& st, const SamplingPlan& pl
     // Errors stay unknown (nullopt) with fewer than min_blocks_for_error measured cycles.
     m.com_height_phase0 = block_average(st.h0_series);
     m.com_height_mean = block_average(st.hmean_series);
-    if (st.measuring) m.collisions = collisions_now - st.c0;
+    if (st.measuring) m.collisions = st.c_prev - st.c0;
     m.measured_time = static_cast<double>(st.cycles.size()) * plan.period;
     return m;
 }
@@ -301,7 +302,7 @@ Measurement sample(E& engine, const SamplingPlan& plan, OnFrame&& on_frame,
                    OnProgress&& on_progress, const CancelToken* cancel = nullptr) {
     SamplerState st;
     sample_from(engine, plan, st, on_frame, on_progress, [](const SamplerState&) {}, cancel);
-    return measurement_of(st, plan, engine.stats().collisions);
+    return measurement_of(st, plan);
 }
 
 } // namespace vibrobed

@@ -147,8 +147,10 @@ Observables observables_of(const RunConfig& c, const Measurement& m, const Engin
     const double l =
         (m.com_height_phase0.mean - h0) * floor_measure(s) / (n * cross_section_scale(s));
     if (tc > 0.0 && vbar > 0.0 && l > 0.0) o.sigma_paper_estimate = l / vbar / tc;
-    o.max_overlap = stats.max_overlap;
-    o.max_overlap_over_d = stats.max_overlap / d0;
+    if (m.samples > 0) { // nothing measured yet (a run stopped early): no peak yet
+        o.max_overlap = stats.max_overlap;
+        o.max_overlap_over_d = stats.max_overlap / d0;
+    }
     o.kinetic_energy = m.kinetic_energy;
     o.potential_energy = m.potential_energy;
     o.elastic_energy = m.elastic_energy;
@@ -426,8 +428,14 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const Par
         if (due) save_or_note(s);
     };
     auto fill = [&](RunResult& r) {
-        r.measurement = measurement_of(st, plan, engine.stats().collisions);
+        r.measurement = measurement_of(st, plan);
         r.stats = engine.stats();
+        if (!st.measuring) {
+            // Stopped in the transient: its peak penetration is the transient's, and the
+            // measurement has none yet.
+            r.measurement.transient_max_overlap = r.stats.max_overlap;
+            r.stats.max_overlap = 0.0;
+        }
         r.final_state = engine.snapshot();
         r.transient_cycles_done = static_cast<std::size_t>(st.transient_done);
         r.measure_cycles_done = st.cycles.size();
