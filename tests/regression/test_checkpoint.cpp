@@ -22,6 +22,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <string_view>
 #include <type_traits>
@@ -107,20 +108,27 @@ class Checkpoint : public ::testing::Test {
     void TearDown() override { fs::remove_all(dir_); }
     std::string path() const { return (dir_ / "checkpoint").string(); }
 
+    /// Callbacks that stop a run (Cancelled, as a signal does) after `n` progress calls
+    /// (cycles); the checkpoint at path() is written only at the stop and at the end.
+    RunCallbacks stopping_after(std::size_t n) {
+        token_ = std::make_unique<CancelToken>();
+        calls_ = 0;
+        RunCallbacks cb;
+        cb.cancel = token_.get();
+        cb.checkpoint.path = path();
+        cb.checkpoint.interval_cycles = 1000;
+        cb.progress = [this, n](double) {
+            if (++calls_ == n) token_->request(15);
+        };
+        return cb;
+    }
+
     /// Runs c, stopping it (Cancelled, as a signal does) after `stop_after` progress calls
     /// (cycles); then resumes it from its checkpoint (MD: with resume_threads threads) and
     /// returns the resumed result.
     RunResult stop_and_resume(const RunConfig& c, std::size_t stop_after,
                               std::size_t resume_threads = 1) {
-        CancelToken token;
-        std::size_t calls = 0;
-        RunCallbacks cb;
-        cb.cancel = &token;
-        cb.checkpoint.path = path();
-        cb.checkpoint.interval_cycles = 1000; // only the stop and the end write one
-        cb.progress = [&](double) {
-            if (++calls == stop_after) token.request(15);
-        };
+        RunCallbacks cb = stopping_after(stop_after);
         bool partial_seen = false;
         cb.interrupted = [&](const RunResult& partial) {
             partial_seen = true;
@@ -148,6 +156,8 @@ class Checkpoint : public ::testing::Test {
         return run_scenario(rc, rcb);
     }
     fs::path dir_;
+    std::unique_ptr<CancelToken> token_;
+    std::size_t calls_ = 0;
 };
 
 struct Case {
@@ -288,21 +298,16 @@ TEST_F(Checkpoint, ResumeMayChangeOnlyMeasureCyclesAndOutput) {
 // not 0 (which read as h_cm = 0 and delta_h = -h_cm0).
 TEST_F(Checkpoint, APartialSummaryBeforeTheMeasurementHasNoAverages) {
     const RunConfig c = parse_scenario(bed_toml("md", false, 4));
-    CancelToken token;
-    std::size_t calls = 0;
-    RunCallbacks cb;
-    cb.cancel = &token;
-    cb.checkpoint.path = path();
-    cb.progress = [&](double) {
-        if (++calls == 2) token.request(15);
-    };
+    RunCallbacks cb = stopping_after(2);
     nlohmann::json partial;
     cb.interrupted = [&](const RunResult& r) { partial = partial_summary_json(c, r); };
     EXPECT_THROW((void)run_scenario(c, cb), Cancelled);
     ASSERT_TRUE(partial.is_object());
     EXPECT_FALSE(partial["complete"].get<bool>());
-    for (const char* k : {"h_cm_phase0", "delta_h", "h_cm_mean", "kinetic_energy"})
+    for (const char* k : {"h_cm_phase0", "delta_h", "h_cm_mean", "kinetic_energy", "max_overlap"})
         EXPECT_TRUE(partial[k].is_null()) << k << " = " << partial[k];
+    // The peak penetration so far is the transient's.
+    EXPECT_GT(partial["diagnostics"]["transient_max_overlap"].get<double>(), 0.0);
     EXPECT_EQ(partial["h_cm0"], summary_json(c, run_scenario(c))["h_cm0"]);
 }
 
@@ -323,6 +328,34 @@ TEST_F(Checkpoint, FramesTurnedOnInAnExtensionStartWhereItReopens) {
     EXPECT_EQ(frames, (std::vector<std::size_t>{4, 6, 8}));
 }
 
+// Frames turned on in an extension that is then stopped: its checkpoint counts the frames
+// written (the reopening instant's and those after it), not those an interval would have
+// given from the first cycle on, and its resume continues them.
+TEST_F(Checkpoint, FramesTurnedOnInAStoppedExtensionAreCountedAsWritten) {
+    RunCallbacks cb;
+    cb.checkpoint.path = path();
+    (void)run_scenario(parse_scenario(bed_toml("md", false, 4)), cb);
+    const CheckpointFile f = read_checkpoint_file(path());
+    std::vector<std::size_t> frames;
+    RunCallbacks ext = stopping_after(3); // cycles 5, 6 and 7 begun
+    ext.resume = &f;
+    ext.frame = [&](const AnySnapshot&, std::size_t cycle) { frames.push_back(cycle); };
+    EXPECT_THROW((void)run_scenario(resume_config(f, {"run.measure_cycles=10", "output.snapshot_interval=2"},
+                                                  path()),
+                                    ext),
+                 Cancelled);
+    const CheckpointFile stopped = read_checkpoint_file(path());
+    EXPECT_EQ(frames, (std::vector<std::size_t>{4, 6}));
+    EXPECT_EQ(stopped.header["progress"]["trajectory_frames"].get<std::size_t>(), frames.size());
+    RunCallbacks rcb;
+    rcb.checkpoint.path = path();
+    rcb.resume = &stopped;
+    rcb.frame = ext.frame;
+    (void)run_scenario(resume_config(stopped, {}, path()), rcb);
+    EXPECT_EQ(frames, (std::vector<std::size_t>{4, 6, 8, 10}));
+    EXPECT_EQ(read_checkpoint_file(path()).header["progress"]["trajectory_frames"].get<std::size_t>(), 4u);
+}
+
 // A run that fails takes away what it wrote (its checkpoint), nothing else: files another
 // process or the user put into its directory meanwhile stay (all of them were deleted).
 TEST_F(Checkpoint, AFailedRunRemovesOnlyItsOwnFiles) {
@@ -339,6 +372,19 @@ TEST_F(Checkpoint, AFailedRunRemovesOnlyItsOwnFiles) {
                  SimulationError);
     EXPECT_TRUE(fs::exists(out / "notes.txt"));
     EXPECT_FALSE(fs::exists(out / "checkpoint"));
+}
+
+// A failed run into a new deep path (--out a/b/c) takes away the directories it made, the
+// new parents too, and nothing that was there before.
+TEST_F(Checkpoint, AFailedRunIntoANewDeepPathRemovesTheDirectoriesItMade) {
+    RunCallbacks cb;
+    cb.progress = [](double) { throw SimulationError("a breakdown"); };
+    fs::create_directories(dir_ / "kept");
+    EXPECT_THROW((void)run_into_directory(parse_scenario(bed_toml("md", false, 4)),
+                                          (dir_ / "a" / "b" / "c").string(), cb),
+                 SimulationError);
+    EXPECT_FALSE(fs::exists(dir_ / "a"));
+    EXPECT_TRUE(fs::exists(dir_ / "kept"));
 }
 
 // One process writes a run directory at a time: a run into a directory another holds is
@@ -367,15 +413,7 @@ TEST_F(Checkpoint, ARunDirectoryHeldByAnotherProcessIsRefused) {
 // would have put the begun cycle's samples into averages over one cycle less).
 TEST_F(Checkpoint, AResumeFinishesTheCycleUnderWay) {
     const RunConfig c = parse_scenario(bed_toml("md", false, 10));
-    CancelToken token;
-    std::size_t calls = 0;
-    RunCallbacks cb;
-    cb.cancel = &token;
-    cb.checkpoint.path = path();
-    cb.checkpoint.interval_cycles = 1000;
-    cb.progress = [&](double) {
-        if (++calls == 8) token.request(15); // 6 transient cycles, then 2 measured
-    };
+    RunCallbacks cb = stopping_after(8); // 6 transient cycles, then 2 measured
     EXPECT_THROW((void)run_scenario(c, cb), Cancelled);
     const CheckpointFile f = read_checkpoint_file(path());
     EXPECT_EQ(f.header["progress"]["measure_cycles_done"].get<int>(), 2);

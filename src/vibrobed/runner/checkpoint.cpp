@@ -74,7 +74,8 @@ std::shared_ptr<const StateFile> checkpointed_state_file(const CheckpointFile& f
 
 } // namespace
 
-nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st, double time) {
+nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st, double time,
+                                     std::uint64_t frames) {
     nlohmann::json h;
     h["format"] = "vibrobed checkpoint";
     h["identity"] = checkpoint_build_identity();
@@ -88,15 +89,6 @@ nlohmann::json run_checkpoint_header(const RunConfig& c, const SamplerState& st,
     const auto cwd = std::filesystem::current_path(ec);
     h["base_dir"] = ec ? std::string(".") : cwd.string();
     const bool complete = st.cycle_closed && st.next_sample == c.run.measure_cycles * c.run.samples_per_cycle;
-    // Trajectory frames the sampler has handed out so far: one at phase zero of every
-    // snapshot_interval-th measured cycle opened, and one at the closing instant of a
-    // finished run.
-    std::uint64_t frames = 0;
-    const std::uint64_t every = c.output.snapshot_interval, per = c.run.samples_per_cycle;
-    if (every > 0) {
-        if (st.next_sample > 0) frames = (st.next_sample - 1) / per / every + 1;
-        if (st.cycle_closed && (st.next_sample / per) % every == 0) ++frames;
-    }
     h["progress"] = {{"trajectory_frames", frames},
                      {"transient_cycles_done", st.transient_done},
                      {"measure_cycles_done", st.cycles.size()},

@@ -69,9 +69,10 @@ RunPayload<Dim, State> decode_run_payload(const std::string& payload, const std:
 
 /// The header of a run checkpoint: checkpoint_build_identity() under "identity", the
 /// resolved scenario, the directory relative paths in it resolve against, the engine and
-/// dimension, and the progress (cycles done, time).
+/// dimension, and the progress (cycles done, time, and `frames`: the trajectory frames the
+/// run has handed out so far, those a resume keeps).
 nlohmann::json run_checkpoint_header(const RunConfig& config, const SamplerState& sampler,
-                                     double time);
+                                     double time, std::uint64_t frames);
 
 /// Keys a resume may change: run.measure_cycles, run.threads (MD results do not depend on
 /// it) and output.* (output.profile_bins and output.profile_phases only before the

@@ -377,7 +377,15 @@ template <class E, int D>
 void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const ParticleState<D>& init,
                 double timestep, SamplerState& st, Clock::time_point start, double wall_before,
                 RunResult& out) {
+    // The trajectory's frames so far (checkpoint headers): a resume that continues the
+    // frames of its checkpoint counts on from them; one that starts a new trajectory (frames
+    // turned on in an extension), or has none, from zero. Counted as handed out, not
+    // derived from the cycles, since an extension may turn frames on mid-run.
+    std::uint64_t frames = 0;
+    if (cb.resume && c.output.snapshot_interval > 0)
+        frames = cb.resume->header["progress"].value("trajectory_frames", std::uint64_t{0});
     auto on_frame = [&](const auto& snap, std::size_t cycle) {
+        ++frames;
         if (cb.frame) cb.frame(AnySnapshot{snap}, cycle);
     };
     auto on_progress = [&](double f) {
@@ -399,7 +407,7 @@ void run_engine(E& engine, const RunConfig& c, const RunCallbacks& cb, const Par
     auto save = [&](const SamplerState& s) {
         if (policy.path.empty()) return;
         write_checkpoint_file(policy.path,
-                              {run_checkpoint_header(c, s, engine.time()),
+                              {run_checkpoint_header(c, s, engine.time(), c.output.snapshot_interval > 0 ? frames : 0),
                                encode_run_payload(init, timestep, engine.state(), s, wall())});
         last_save = Clock::now();
         last_saved_cycles = static_cast<std::size_t>(s.transient_done) + s.cycles.size();
