@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sqlite3.h>
 
 using namespace vibrobed;
 using namespace vibrobed::test;
@@ -155,4 +156,29 @@ TEST_F(SweepHardening, SlurmChecksEachRunAgainstTheTaskMemory) {
     r = cli("sweep slurm " + sweep.string() + " --out " + p("c") + " --sbatch-option=--mem=4G");
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(r.out.find("note: memory not checked"), std::string::npos) << r.out;
+}
+
+// A store is vibrobed's or refused: another program's SQLite database given as --store (or
+// found as DIR/sweep.sqlite) is bad input, and nothing in it is changed.
+TEST_F(SweepHardening, AnotherProgramsDatabaseIsNotTakenAsAStore) {
+    const std::string db = p("theirs.db");
+    {
+        sqlite3* h = nullptr;
+        ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+        ASSERT_EQ(sqlite3_exec(h, "CREATE TABLE mydata(a); INSERT INTO mydata VALUES (1)", nullptr,
+                               nullptr, nullptr),
+                  SQLITE_OK);
+        sqlite3_close(h);
+    }
+    const auto before = slurp(db);
+    write("bed.toml", kBed);
+    const auto sweep = write("s.toml", "base = \"bed.toml\"\n[vary]\n\"drive.acceleration\" = [4.0]\n");
+    auto r = cli("sweep " + sweep.string() + " --out " + p("sw") + " --store " + db + " --quiet");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("not a vibrobed results store"), std::string::npos) << r.err;
+    fs::create_directories(p("sw/runs"));
+    r = cli("sweep collect " + p("sw") + " --store " + db);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(slurp(db), before);
+    EXPECT_FALSE(fs::exists(db + "-wal"));
 }

@@ -116,6 +116,21 @@ ResultsStore::ResultsStore(const std::string& path, Mode mode) : path_(path) {
     sqlite3_busy_timeout(db_, 30000);
     try {
         if (mode == Mode::create) {
+            // A database that holds tables but is no vibrobed store (another program's) is
+            // refused before anything in it is changed (journal mode, tables).
+            {
+                Statement tables(db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table'");
+                const bool empty = tables.step() != SQLITE_ROW || tables.text(0) == "0";
+                if (!empty) {
+                    Statement meta(db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table' "
+                                        "AND name = 'meta'");
+                    if (meta.step() != SQLITE_ROW || meta.text(0) != "1")
+                        throw InputError(fmt::format(
+                            "{}: not a vibrobed results store (an SQLite database of another "
+                            "program's tables); nothing in it was changed",
+                            path));
+                }
+            }
             // Two processes creating one store at once (two sweeps on one directory) can get
             // SQLITE_BUSY without the busy handler: SQLite returns it at once where waiting
             // could deadlock (switching to WAL, upgrading a read lock). Then the set-up is
