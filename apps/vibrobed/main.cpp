@@ -345,12 +345,22 @@ int cmd_study(const std::string& name, StudyOptions o, bool quiet) {
 int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
              const std::string& where, std::string out, bool linear) {
     ResultsStore store(store_path_for(dir), ResultsStore::Mode::read_only);
-    nlohmann::json panel = {{"xlabel", quantity_label(x)},
-                            {"ylabel", quantity_label(y)},
+    // The labels are the user's text: a '$' (json_extract(..., '$.key')) is a dollar sign,
+    // not matplotlib's mathtext.
+    auto literal = [](const std::string& s) {
+        std::string text;
+        for (const char ch : s) {
+            if (ch == '$') text += '\\';
+            text += ch;
+        }
+        return text;
+    };
+    nlohmann::json panel = {{"xlabel", literal(quantity_label(x))},
+                            {"ylabel", literal(quantity_label(y))},
                             {"xscale", linear ? "linear" : "log"},
                             {"yscale", linear ? "linear" : "log"},
                             {"series", nlohmann::json::array()}};
-    std::size_t n = 0, with_x = 0, with_y = 0;
+    std::size_t n = 0, with_x = 0, with_y = 0, off_log_axes = 0;
     for (const char* engine : {"md", "ed", "lammps"}) {
         std::vector<double> xs, ys;
         // A bare name is a column, a summary field or a scenario key (store_quantity_sql);
@@ -361,7 +371,11 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                                                     fmt::format("engine = '{}'", engine))) {
             with_x += row[0].has_value();
             with_y += row[1].has_value();
-            if (!row[0] || !row[1] || (!linear && (*row[0] <= 0 || *row[1] <= 0))) continue;
+            if (!row[0] || !row[1]) continue;
+            if (!linear && (*row[0] <= 0 || *row[1] <= 0)) {
+                ++off_log_axes;
+                continue;
+            }
             xs.push_back(*row[0]);
             ys.push_back(*row[1]);
         }
@@ -400,7 +414,12 @@ int cmd_plot(const std::string& dir, const std::string& x, const std::string& y,
                                          parent.string()));
     }
     draw_figure({{"panels", {panel}}, {"width", 5.5}, {"height", 4.2}}, out);
-    std::cout << fmt::format("{} points: {}.png, {}.svg\n", n, out, out);
+    std::cout << fmt::format("{} points: {}.png, {}.svg ({}.json: the numbers; {}.py: the script)\n",
+                             n, out, out, out, out);
+    if (off_log_axes > 0)
+        std::cout << fmt::format("{} run(s) with a value <= 0 left off the log axes (--linear "
+                                 "shows them)\n",
+                                 off_log_axes);
     return 0;
 }
 
@@ -470,7 +489,8 @@ int main(int argc, char** argv) {
         ->add_option("--out", paper_options.out_dir,
                      "output directory (default paper-FIG[-quick]; an existing one is resumed)")
         ->check(non_empty());
-    paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)");
+    paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)")
+        ->check(positive_count());
     paper->add_flag("--quiet", paper_quiet, "no progress line");
 
     std::string study_name;
@@ -481,8 +501,10 @@ int main(int argc, char** argv) {
     study->add_option("name", study_name, "3d")->required()->check(CLI::IsMember(study_names()));
     study->add_flag("--quick", study_options.quick, "fewer points and cycles (minutes)");
     study->add_option("--out", study_options.out_dir,
-                      "output directory (default study-NAME[-quick]; an existing one is resumed)");
-    study->add_option("--jobs", study_options.jobs, "worker threads (default: all cores)");
+                      "output directory (default study-NAME[-quick]; an existing one is resumed)")
+        ->check(non_empty());
+    study->add_option("--jobs", study_options.jobs, "worker threads (default: all cores)")
+        ->check(positive_count());
     study->add_flag("--quiet", study_quiet, "no progress line");
 
     std::string plot_dir, plot_x = "A0_omega", plot_y = "delta_h", plot_where, plot_out;

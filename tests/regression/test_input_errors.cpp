@@ -162,4 +162,14 @@ TEST_F(InputErrors, PlotAndFitBlameTheOptionThatIsWrong) {
     r = cli("plot " + p("sw") + " --x A0_omega --y 'delta_h / A0_omega'");
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_TRUE(fs::exists(fs::path(p("sw")) / "plot-delta_h___A0_omega-vs-A0_omega.png")) << r.out;
+    // The drawing script is BASE.py: a file of the user's beside BASE is not overwritten.
+    write("mine/plot_figure.py", "mine");
+    r = cli("plot " + p("sw") + " --x A0_omega --out " + p("mine/fig"));
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(slurp(p("mine/plot_figure.py")), "mine");
+    EXPECT_TRUE(fs::exists(p("mine/fig.py")));
+    // A misspelt error column is refused, not fitted unweighted.
+    r = cli("fit " + p("sw") + " --y-error delta_h_eror");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("--y-error delta_h_eror"), std::string::npos) << r.err;
 }

@@ -140,6 +140,17 @@ StoreFit fit_store(const StoreFitRequest& a) {
     }
     std::size_t with_error = 0;
     for (const bool e : has_error) with_error += e;
+    // An error column named explicitly that no run has is a misspelt name, not a reason to
+    // fit unweighted.
+    if (want_error && !a.y_error.empty() && !rows.empty()) {
+        bool any = false;
+        for (const auto& row : rows) any = any || row.back().has_value();
+        if (!any)
+            throw InputError(fmt::format("--y-error {}: no stored run in {} has a value for it (a "
+                                         "store column, summary.json field or SQL expression; "
+                                         "\"none\" fits unweighted)",
+                                         a.y_error, path));
+    }
     const bool weighted = want_error && with_error > 0;
     // No row has a usable error (runs too short for one, or a quantity without errors).
     out.unweighted_for_lack_of_errors = want_error && with_error == 0;
@@ -158,6 +169,15 @@ StoreFit fit_store(const StoreFitRequest& a) {
         throw InputError(fmt::format("fit: no runs with {}{} in {}{}", a.x, a.collapse ? ", " + a.x2 : "",
                                      path, a.where.empty() ? "" : " where " + a.where));
     if (weighted) out.y_error = err_name;
+    // Log axes: a run whose value is not positive (a bed that did not rise) is named with the
+    // condition that leaves such runs out.
+    for (const auto& [values, name, option] :
+         {std::tuple{&x, &a.x, "--x"}, std::tuple{&y, &a.y, "--y"}, std::tuple{&x2, &a.x2, "--x2"}})
+        for (const double v : *values)
+            if (!(v > 0.0))
+                throw InputError(fmt::format("fit: {} {} = {:.4g} in a stored run: must be > 0 on "
+                                             "log axes; leave such runs out with --where \"{} > 0\"",
+                                             option, *name, v, quantity_sql(*name, option)));
 
     nlohmann::json& j = out.json;
     j["store"] = path;

@@ -27,9 +27,11 @@ std::string python() {
 
 void draw_figure(const nlohmann::json& spec, const std::string& base) {
     write_file_atomic(base + ".json", spec.dump(1) + "\n");
-    const auto script = std::filesystem::path(base).parent_path() / "plot_figure.py";
-    write_file_atomic(script.string(), plot_script);
-    const std::string cmd = fmt::format("{} {} {} {} 2>&1", python(), quote(script.string()),
+    // BASE.py beside BASE.png (redraws it: python3 BASE.py BASE.json BASE); a name of the
+    // figure's own, so that no other file next to it is overwritten.
+    const std::string script = base + ".py";
+    write_file_atomic(script, plot_script);
+    const std::string cmd = fmt::format("{} {} {} {} 2>&1", python(), quote(script),
                                         quote(base + ".json"), quote(base));
     std::string out;
     if (FILE* p = popen(cmd.c_str(), "r")) {
@@ -39,8 +41,11 @@ void draw_figure(const nlohmann::json& spec, const std::string& base) {
         if (rc == 0) return;
     }
     std::string first = out.substr(0, out.find('\n'));
-    if (out.find("matplotlib") != std::string::npos)
+    if (out.find("No module named 'matplotlib'") != std::string::npos)
         first = "python3-matplotlib is missing (apt-get install python3-matplotlib)";
+    else if (const auto last = out.find_last_of('\n', out.size() > 1 ? out.size() - 2 : 0);
+             out.find("Traceback") != std::string::npos && last != std::string::npos)
+        first = out.substr(last + 1, out.find('\n', last + 1) - last - 1); // the exception
     throw std::runtime_error(fmt::format("drawing {} failed: {}; the figure's data is in {}.json",
                                          base, first, base));
 }

@@ -5,6 +5,7 @@
 #include "vibrobed/analysis/run_directory.hpp"
 #include "vibrobed/analysis/series_sweeps.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
+#include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
 #include "vibrobed/io/scenario_document.hpp"
@@ -676,7 +677,7 @@ const std::vector<std::string>& paper_figure_names() {
 
 PaperResult run_paper_figure(const std::string& figure, const PaperOptions& o,
                              const std::function<void(std::size_t, std::size_t)>& progress) {
-    fs::create_directories(o.out_dir);
+    prepare_sweep_directory(o.out_dir); // bad input (exit 2) names --out
     PaperResult res;
     if (figure == "fig1") res = fig1(o, progress);
     else if (figure == "fig2") res = fig2(o, progress);

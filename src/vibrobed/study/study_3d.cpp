@@ -4,6 +4,7 @@
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/series_sweeps.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
+#include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
 #include "vibrobed/io/scenario_document.hpp"
@@ -206,6 +207,11 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
 
 const Observables& obs(const RunRecord& r) { return r.summary.observables; }
 
+/// An unknown value as JSON null, not 0.
+nlohmann::json optional_json(const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
 /// N of a stored run (its resolved scenario).
 double count_of(const RunRecord& r) { return r.scenario.at("particles").at("count").get<double>(); }
 
@@ -216,8 +222,10 @@ double count_of(const RunRecord& r) { return r.scenario.at("particles").at("coun
 /// and penetrations below 0.1 d0 (as `vibrobed paper`).
 bool fit_worthy(const RunRecord& r) {
     const auto& o = obs(r);
-    return o.alpha > 1.0 && o.delta_h > 0.0 && o.delta_h_mean > 0.0 && o.delta_h_error &&
-           o.h_cm_mean_error && count_of(r) >= 0.9 * o.n_b &&
+    // Known, positive errors: a run is never given a made-up weight.
+    return o.alpha > 1.0 && o.delta_h > 0.0 && o.delta_h_mean > 0.0 &&
+           o.delta_h_error.value_or(0.0) > 0.0 && o.h_cm_mean_error.value_or(0.0) > 0.0 &&
+           count_of(r) >= 0.9 * o.n_b &&
            (r.summary.engine == EngineKind::ed ||
             (o.sigma.value_or(0.0) > 2.0 && o.max_overlap_over_d.value_or(1.0) < 0.1));
 }
@@ -396,10 +404,10 @@ StudyResult study_3d(const StudyOptions& o,
                                            {"n_b", ob.n_b},
                                            {"h_cm0", ob.h_cm0},
                                            {"delta_h", ob.delta_h},
-                                           {"delta_h_error", ob.delta_h_error.value_or(0.0)},
+                                           {"delta_h_error", optional_json(ob.delta_h_error)},
                                            {"delta_h_mean", ob.delta_h_mean},
-                                           {"delta_h_mean_error", ob.h_cm_mean_error.value_or(0.0)},
-                                           {"sigma", ob.sigma.value_or(0.0)},
+                                           {"delta_h_mean_error", optional_json(ob.h_cm_mean_error)},
+                                           {"sigma", optional_json(ob.sigma)},
                                            {"max_overlap_over_d", ob.max_overlap_over_d ? nlohmann::json(*ob.max_overlap_over_d)
                                                                           : nlohmann::json(nullptr)},
                                            {"fit_worthy", fit_worthy(r)}});
@@ -425,7 +433,7 @@ const std::vector<std::string>& study_names() {
 StudyResult run_study(const std::string& name, const StudyOptions& o,
                       const std::function<void(std::size_t, std::size_t)>& progress) {
     if (name != "3d") throw InputError("study", "\"" + name + "\"", "must be one of: 3d");
-    fs::create_directories(o.out_dir);
+    prepare_sweep_directory(o.out_dir); // bad input (exit 2) names --out
     StudyResult res = study_3d(o, progress);
     res.results["study"] = name;
     res.results["quick"] = o.quick;
