@@ -108,11 +108,17 @@ template <int D> py::array vectors_view(const std::vector<Vec<D>>& v, const py::
 /// (N, 0) in 1D (no rotation).
 template <int D> py::object spins_view(const Snapshot<D>& s, const py::handle& owner) {
     constexpr auto columns = static_cast<std::size_t>(spin_components<D>);
+    // Read-only like every array of a snapshot: zeros (N, 0) in 1D, and zeros for a snapshot
+    // without spins (the engines always give them in 2D and 3D).
+    auto zeros = [&] {
+        py::object z = py::module_::import("numpy").attr("zeros")(py::make_tuple(s.size(), columns));
+        z.attr("setflags")(py::arg("write") = false);
+        return z;
+    };
     if constexpr (columns == 0) {
-        return py::module_::import("numpy").attr("zeros")(py::make_tuple(s.size(), 0));
+        return zeros();
     } else {
-        if (s.spin.empty())
-            return py::module_::import("numpy").attr("zeros")(py::make_tuple(s.size(), columns));
+        if (s.spin.empty()) return zeros();
         return rows_view<columns>(s.spin, owner);
     }
 }

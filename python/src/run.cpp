@@ -70,6 +70,11 @@ py::dict timeseries_columns(const Measurement& m) {
 py::dict run(const py::object& scenario_arg, const py::object& out, const py::object& progress) {
     const Scenario scenario = scenario_from(scenario_arg);
     const RunConfig& config = scenario.config();
+    if (config.engine == EngineKind::lammps)
+        throw InputError("engine", "\"lammps\"",
+                         "vibrobed.run runs vibrobed's own engines, \"md\" or \"ed\"; a scenario "
+                         "runs on LAMMPS through vibrobed.sweep (engines = [\"lammps\"]) or "
+                         "`vibrobed run --engine lammps`");
     preflight(config); // bad input raises before anything is written
     Interruptible interrupt;
     RunCallbacks cb;
@@ -160,7 +165,7 @@ plate's mean position.)")
             },
             "Angular velocities [1/s]: shape (N, 1) in 2D (about the axis normal to the plane, "
             "positive counter-clockwise with x right and z up), (N, 3) in 3D, (N, 0) in 1D; "
-            "zeros (a new array) when the engine does not track rotation.")
+            "read-only, as every array of a snapshot (zeros for smooth beads).")
         .def_property_readonly(
             "diameters",
             [](const py::object& self) {

@@ -62,6 +62,13 @@ def test_bad_input_raises_before_anything_is_written(bed_file, tmp_path):
         vibrobed.run(bed_file, out=tmp_path / "full", progress=False)
     assert "--out" in str(info.value)
     assert (tmp_path / "full" / "x").read_text() == "precious"
+    # run runs vibrobed's engines; a LAMMPS scenario is refused naming the way that runs it.
+    with pytest.raises(vibrobed.ScenarioError) as info:
+        vibrobed.run(vibrobed.Scenario.load(bed_file).set("engine", "lammps"),
+                     out=tmp_path / "lmp", progress=False)
+    assert info.value.key == "engine"
+    assert "vibrobed.sweep" in str(info.value)
+    assert not (tmp_path / "lmp").exists()
 
 
 def test_short_run_has_unknown_errors_and_progress_reaches_one(bed_file):
