@@ -103,9 +103,16 @@ TEST(CoulombSpring, SticksBelowTheLimitWithTheSpringForce) {
     m.dv = Vec<3>{{0.0, 1e-3, 0.0}}; // tangential, along y
     const double dt = 1e-6;
     const auto r = LinearFrictional::evaluate(point(1e-5), m, c, h, dt, true);
-    // xi = g_t dt; F_t = -k_t xi (|F_t| = 3e-7 N << mu F_n = 5e-3 N).
+    // xi = g_t dt; the spring that acts is half a step back, xi - g_t dt/2 (the trapezoidal
+    // rule for a contact that began within the step): F_t = -k_t g_t dt/2 (|F_t| = 1.5e-7 N
+    // << mu F_n = 5e-3 N), and the stored energy is that spring's.
     EXPECT_DOUBLE_EQ(h.xi[1], 1e-9);
-    EXPECT_DOUBLE_EQ(r.force[1], -300.0 * 1e-9);
+    EXPECT_DOUBLE_EQ(r.force[1], -300.0 * 0.5e-9);
+    EXPECT_DOUBLE_EQ(r.energy, 0.5 * 1e3 * 1e-10 + 0.5 * 300.0 * 0.25e-18);
+    // A second step at the same g_t: the spring grows by g_t dt.
+    const auto r2 = LinearFrictional::evaluate(point(1e-5), m, c, h, dt, true);
+    EXPECT_DOUBLE_EQ(h.xi[1], 2e-9);
+    EXPECT_DOUBLE_EQ(r2.force[1], -300.0 * 1.5e-9);
     EXPECT_DOUBLE_EQ(r.force[0], 1e3 * 1e-5);
     // Torques: -a n x F_t on both, a = 1e-3: n x F_t = e_x x (F_y e_y) = F_y e_z.
     EXPECT_DOUBLE_EQ(r.torque_i[2], -1e-3 * r.force[1]);

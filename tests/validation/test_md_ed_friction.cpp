@@ -38,7 +38,10 @@ double md_sticking_beta(bool pair) {
     const double vn = 0.5, vt = 0.1 * vn, r = 0.5e-3;
     ParticleState<2> st;
     if (pair) {
-        st.position = {Vec<2>{{9.4e-3, 10e-3}}, Vec<2>{{10.6e-3, 10e-3}}};
+        // Nearly touching (a gap of 1e-7 m): the line of centres at contact is the x axis
+        // to 1e-5 rad, so g_t below is along the contact's tangent (from 0.2 mm apart the
+        // tangential approach tilted it by 0.02 rad, which made g_t/g_n 0.12, not 0.1).
+        st.position = {Vec<2>{{9.5e-3 - 0.5e-7, 10e-3}}, Vec<2>{{10.5e-3 + 0.5e-7, 10e-3}}};
         st.velocity = {Vec<2>{{0.5 * vn, 0.5 * vt}}, Vec<2>{{-0.5 * vn, -0.5 * vt}}};
         st.diameter = {1e-3, 1e-3};
         st.mass = {s.mass_of(1e-3), s.mass_of(1e-3)};
@@ -48,8 +51,10 @@ double md_sticking_beta(bool pair) {
         st.diameter = {1e-3};
         st.mass = {s.mass_of(1e-3)};
     }
+    // The bed's automatic step (t_c/50): the spring is second order in the step, so this is
+    // the beta0 of the MD bed below (to 1e-3 at t_c/200, docs/physics.md).
     MdOptions o;
-    o.timestep = kContactTime / 200.0;
+    o.timestep = kContactTime / 50.0;
     MdEngine<2> e(s, o, st);
     e.advance_to(std::round(0.003 / o.timestep) * o.timestep);
     const auto sn = e.snapshot();
@@ -84,10 +89,12 @@ Observables run_bed(const std::string& engine, double beta_pair, double beta_wal
 TEST(MdEdFriction, SpringGivesANearlyElasticStickingRestitution) {
     const double bp = md_sticking_beta(true), bw = md_sticking_beta(false);
     std::printf("MD sticking impacts: beta0 = %.4f (bead-bead), %.4f (bead-plate)\n", bp, bw);
-    EXPECT_GT(bp, 0.95);
-    EXPECT_LT(bp, 1.0);
-    EXPECT_GT(bw, 0.95);
-    EXPECT_LT(bw, 1.0);
+    // -cos(omega_t t_c) with omega_t = omega0 (k_t/K = 2/7, q = 2/5) and t_c slightly above
+    // pi/omega0 (the normal damping): 1 - O(1e-4). A first-order spring gave 0.95 here.
+    EXPECT_GT(bp, 0.99);
+    EXPECT_LT(bp, 1.0 + 1e-6);
+    EXPECT_GT(bw, 0.99);
+    EXPECT_LT(bw, 1.0 + 1e-6);
 }
 
 TEST(MdEdFriction, DeltaHAgreesWithinErrorsOnAFluidisedBed) {

@@ -122,8 +122,9 @@ struct Frictionless {
     using History = NoHistory;
 };
 
-/// The Cundall-Strack tangential spring with a Coulomb limit, step for step as LAMMPS
-/// gran/hooke/history (the version in Debian 12): the spring xi grows by g_t dt, is projected
+/// The Cundall-Strack tangential spring with a Coulomb limit, as LAMMPS gran/hooke/history
+/// (the version in Debian 12) but second order in the time step (the spring that acts is
+/// taken half a step back, see evaluate()): the spring xi grows by g_t dt, is projected
 /// onto the current tangent plane (xi -= (xi.n) n, without restoring its length), the force is
 /// F_t = -(k_t xi + gamma_t m_ij g_t); if |F_t| > mu |F_n| (F_n the whole normal force,
 /// damping included) the force is scaled to mu |F_n| and the spring is set consistently,
@@ -168,9 +169,18 @@ template <class Normal, class Tangential> struct ContactLaw {
             Vec<Dim>& xi = history.xi;
             if (update) xi += g * dt;
             if (update) xi -= p.normal * dot(xi, p.normal);
+            // The spring that acts is xi - g dt/2 (physics.md, "Time step of the tangential
+            // spring"): the integrators give the velocities at the step's end, so xi, grown
+            // by g dt, runs ahead of the integral of g by g dt/2, which would act as a
+            // numerical tangential damping k_t dt/2 (a sticking restitution of 0.95 instead
+            // of 1 at t_c/50). Taking the spring half a step back makes its growth the
+            // trapezoidal rule, second order as LAMMPS's (whose velocities are at the
+            // half step). Evaluations that are no time step (update false) take xi as it is.
+            const Vec<Dim> half = update ? g * (0.5 * dt) : Vec<Dim>{};
+            Vec<Dim> spring = xi - half;
             const double kt = nr.tangential_stiffness;
             const double damp = c.tangential_damping * 2.0 * p.reduced_mass;
-            Vec<Dim> ft = -(xi * kt + g * damp);
+            Vec<Dim> ft = -(spring * kt + g * damp);
             const double fs = norm(ft);
             const double fn = c.friction * std::abs(nr.force);
             if (fs > fn) {
@@ -178,15 +188,17 @@ template <class Normal, class Tangential> struct ContactLaw {
                 if (update) {
                     if (kt > 0.0) {
                         const Vec<Dim> d = g * (damp / kt);
-                        xi = (xi + d) * s - d;
+                        spring = (spring + d) * s - d;
+                        xi = spring + half;
                     } else {
+                        spring = Vec<Dim>{};
                         xi = Vec<Dim>{};
                     }
                 }
                 ft *= s;
             }
             out.force += ft;
-            out.energy += 0.5 * kt * norm2(xi);
+            out.energy += 0.5 * kt * norm2(spring);
             // Torques of F_t acting at -a_i n on i and (its negative) at +a_j n on j.
             const Spin<Dim> t = lever_torque(p.normal, ft);
             for (std::size_t k = 0; k < t.size(); ++k) {

@@ -10,8 +10,8 @@
 // which has no parameter but alpha: the restitution eps = -xi'(tau_c) at the end of the
 // contact (xi back to 0) does not depend on the impact speed (Tsuji, Tanaka & Ishida,
 // Powder Technol. 71, 239 (1992)). The contact lasts t_c = tau_c(alpha) t0 and the overlap
-// peaks at x_max = xi_max(alpha) x0. Elastic limit (alpha = 0): tau_c = 2.9432,
-// xi_max = (5/4)^(2/5) = 1.0934.
+// peaks at x_max = xi_max(alpha) x0. Elastic limit (alpha = 0): xi_max = (5/4)^(2/5) =
+// 1.0934 and tau_c = 3.2181, i.e. t_c = 2.9432 x_max / v0 (Hertz theory's classical form).
 #include <cmath>
 
 namespace vibrobed {
