@@ -8,6 +8,7 @@
 #include "vibrobed/analysis/sweep_runner.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/io/text_file.hpp"
 #include "vibrobed/io/writers.hpp"
 
 #include <chrono>
@@ -147,9 +148,12 @@ std::string self_executable() {
 /// nullopt if not given (or --mem=0, "all of the node").
 std::optional<double> slurm_task_memory(const SlurmArgs& a) {
     for (const auto& opt : a.sbatch_options) {
-        for (const std::string flag : {"--mem=", "--mem-per-cpu="}) {
-            if (opt.rfind(flag, 0) != 0) continue;
-            const std::string v = opt.substr(flag.size());
+        for (const std::string flag : {"--mem", "--mem-per-cpu"}) {
+            // --mem=SIZE or --mem SIZE (both are sbatch's).
+            if (opt.rfind(flag, 0) != 0 || opt.size() == flag.size() ||
+                (opt[flag.size()] != '=' && opt[flag.size()] != ' '))
+                continue;
+            const std::string v = opt.substr(opt.find_first_not_of(' ', flag.size() + 1));
             std::size_t used = 0;
             double x = 0.0;
             try {
@@ -167,13 +171,20 @@ std::optional<double> slurm_task_memory(const SlurmArgs& a) {
                 throw InputError(
                     fmt::format("--sbatch-option {}: not a memory size (SIZE[K|M|G|T])", opt));
             if (x == 0.0) return std::nullopt;
-            return x * scale * (flag == "--mem=" ? 1.0 : static_cast<double>(a.cpus_per_task));
+            return x * scale * (flag == "--mem" ? 1.0 : static_cast<double>(a.cpus_per_task));
         }
     }
     return std::nullopt;
 }
 
 int cmd_slurm(const SlurmArgs& a) {
+    // Each option becomes one #SBATCH line: a line break in it would be a shell command.
+    for (const auto& opt : a.sbatch_options)
+        for (const char ch : opt)
+            if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
+                throw InputError(fmt::format("--sbatch-option {:?}: a control character (a line "
+                                             "break) is not allowed in an #SBATCH line",
+                                             opt));
     const SweepSpec spec = load_sweep_file(a.sweep_file);
     // Each run must fit the memory of the array task it runs in; without --mem the nodes'
     // memory is unknown here and only the work is checked.
@@ -191,12 +202,28 @@ int cmd_slurm(const SlurmArgs& a) {
     o.tasks = slurm_task_count(runs, a.tasks, a.runs_per_task);
     o.cpus_per_task = a.cpus_per_task;
     o.sbatch_options = a.sbatch_options;
+    if (o.out_dir.find_first_of("\"\n") != std::string::npos)
+        throw InputError(fmt::format("--out {}: a '\"' or line break cannot be written into the "
+                                     "#SBATCH lines",
+                                     o.out_dir));
+    const auto script = (fs::path(o.out_dir) / "sweep.sbatch").string();
+    const std::string text = slurm_script(o);
+    // An existing script may belong to an array that is queued or running (with another
+    // task count): it is kept unless this one is the same.
+    if (std::error_code ec; fs::exists(script, ec) && read_text_file(script, "Slurm script") != text)
+        throw InputError(fmt::format("--out {}: sweep.sbatch exists and differs (an array of "
+                                     "this directory may be queued or running); remove it to "
+                                     "write a new one, or choose another --out",
+                                     o.out_dir));
     prepare_sweep_directory(o.out_dir);
     fs::create_directories(fs::path(o.out_dir) / "slurm");
-    const auto script = (fs::path(o.out_dir) / "sweep.sbatch").string();
-    write_file_atomic(script, slurm_script(o));
+    write_file_atomic(script, text);
     fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
     std::cout << fmt::format("{}: {} runs in {} array tasks\n", script, runs, o.tasks);
+    if (o.tasks > 1000)
+        std::cout << fmt::format("note: {} array tasks exceed Slurm's default MaxArraySize "
+                                 "(1001): use --tasks or --runs-per-task for fewer, longer tasks\n",
+                                 o.tasks);
     std::cout << fmt::format("submit: sbatch {}\nthen:   vibrobed sweep collect {}\n", script,
                              o.out_dir);
     return 0;

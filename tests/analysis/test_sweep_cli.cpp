@@ -329,7 +329,9 @@ TEST_F(SweepCli, SbatchScriptIsWellFormedAndRunsItsShard) {
     EXPECT_EQ(rep[3], 8) << r.out; // ran
     EXPECT_EQ(ResultsStore(out + "/sweep.sqlite", ResultsStore::Mode::read_only).size(), 12u);
 
-    // --runs-per-task K gives ceil(12 / K) tasks.
+    // --runs-per-task K gives ceil(12 / K) tasks (a new script: the old one is removed
+    // first, a different one is not written over it).
+    fs::remove(out + "/sweep.sbatch");
     r = cli("sweep slurm " + sweep.string() + " --out " + out + " --runs-per-task 5");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(slurp(out + "/sweep.sbatch").find("\n#SBATCH --array=0-2\n"), std::string::npos);

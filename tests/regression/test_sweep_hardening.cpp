@@ -156,6 +156,22 @@ TEST_F(SweepHardening, SlurmChecksEachRunAgainstTheTaskMemory) {
     r = cli("sweep slurm " + sweep.string() + " --out " + p("c") + " --sbatch-option=--mem=4G");
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(r.out.find("note: memory not checked"), std::string::npos) << r.out;
+    // sbatch's other spelling, "--mem SIZE", is checked too.
+    r = cli("sweep slurm " + sweep.string() + " --out " + p("d") + " --sbatch-option='--mem 1M'");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("array task"), std::string::npos) << r.err;
+    // A line break in an option would be a shell line of the script.
+    r = cli("sweep slurm " + sweep.string() + " --out " + p("e") + " --sbatch-option=\"$(printf '--time=1\\necho INJECTED')\"");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_FALSE(fs::exists(p("e/sweep.sbatch")));
+    // The script of an array that may be queued is not replaced by another; the same again is fine.
+    r = cli("sweep slurm " + sweep.string() + " --out " + p("c") + " --sbatch-option=--mem=4G");
+    EXPECT_EQ(r.status, 0) << r.err;
+    const std::string before = slurp(p("c/sweep.sbatch"));
+    r = cli("sweep slurm " + sweep.string() + " --out " + p("c") + " --tasks 1 --sbatch-option=--mem=4G");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("sweep.sbatch exists and differs"), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(p("c/sweep.sbatch")), before);
 }
 
 // A store is vibrobed's or refused: another program's SQLite database given as --store (or

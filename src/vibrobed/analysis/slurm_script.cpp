@@ -37,8 +37,9 @@ std::string slurm_script(const SlurmOptions& o) {
     s += fmt::format("#SBATCH --array=0-{}\n", n - 1);
     s += "#SBATCH --ntasks=1\n";
     s += fmt::format("#SBATCH --cpus-per-task={}\n", o.cpus_per_task);
-    s += fmt::format("#SBATCH --output={}/slurm/%A_%a.out\n", o.out_dir);
-    s += fmt::format("#SBATCH --error={}/slurm/%A_%a.err\n", o.out_dir);
+    // Double quotes keep a path with spaces one argument (sbatch reads quoted values).
+    s += fmt::format("#SBATCH --output=\"{}/slurm/%A_%a.out\"\n", o.out_dir);
+    s += fmt::format("#SBATCH --error=\"{}/slurm/%A_%a.err\"\n", o.out_dir);
     // Preemption and the time limit: the task may be requeued (by Slurm on preemption or
     // `scontrol requeue`, by itself before the time limit); its logs are appended to.
     s += "#SBATCH --requeue\n";
