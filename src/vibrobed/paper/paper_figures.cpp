@@ -239,8 +239,13 @@ std::vector<Series> fig2_series(bool quick) {
             2.2e-5, amp(0.50e-3), linear_axis(F, 100.0, 141.0, n(3, 2))),
         row("t1_p_A016_tc2.2e-4", "□ periodic, A0=0.16 d0, f=40-98 Hz", "s", false, true, 2.2e-4,
             amp(0.16e-3), linear_axis(F, 40.0, 98.0, n(4, 3))),
-        row("t1_p_f400_tc2.2e-4", "+ periodic, f=400 Hz, A0=5e-6..1e-4 d0", "+", false, true,
-            2.2e-4, {"frequency", 400.0}, log_axis(A, 5e-9, 1e-7, n(3, 2))),
+        // Table I gives 5e-6 < A0/d0 < 1e-4 for this row; read as A0/d0 that is A0 = 5 nm to
+        // 0.1 um and alpha = 0.003 to 0.06, where a bed never leaves the plate and cannot
+        // appear on Fig. 2(a)'s log axes. As A0 in metres (5e-3 to 0.1 d0, alpha = 3.2 to
+        // 64) the row is the paper's "extremely small amplitudes (and high frequencies)"
+        // inside the figure's alpha range (docs/reproduction.md).
+        row("t1_p_f400_tc2.2e-4", "+ periodic, f=400 Hz, A0=5e-3..0.1 d0", "+", false, true,
+            2.2e-4, {"frequency", 400.0}, log_axis(A, 5e-6, 1e-4, n(3, 2))),
     };
     v[1].bed.polydispersity = 0.05;
     Series ed = row("ed_f100", "× ED, f=100 Hz, eps_w=0.96", "x", true, false,
