@@ -132,6 +132,7 @@ TEST_F(Cli, BadInputExitsWithStatus2AndNamesTheKey) {
         {"md.timestep=1e-5", "md.timestep"},                      // dt >= t_c/10
         {"drive.amplitude=1e-3", "drive.acceleration"},           // all three drive keys
         {"contact.wall_restitution=0", "contact.wall_restitution"},
+        {"gravity.g=-9.81", "gravity.g"}, // with drive.acceleration (named that key before)
     };
     const auto sc = write("bed.toml", kSmallBed);
     int k = 0;

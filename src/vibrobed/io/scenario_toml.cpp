@@ -353,6 +353,11 @@ RunConfig parse_scenario(std::string_view text, const std::string& base_dir,
                                       "give a second of amplitude, frequency and "
                                       "acceleration (or amplitude = 0 for a resting plate)");
         }
+        // A negative or non-finite g is gravity.g's own error (Scenario::validate's rule),
+        // not the acceleration's.
+        if (alpha && !(s.gravity >= 0.0 && std::isfinite(s.gravity)))
+            throw InputError("gravity.g", number_text(s.gravity),
+                             "must be finite and >= 0 [m/s^2] (it acts along -z)");
         if (alpha && !(s.gravity > 0.0))
             throw InputError("drive.acceleration", number_text(*alpha), "needs gravity.g > 0");
         c.drive_given_amplitude = A.has_value();
