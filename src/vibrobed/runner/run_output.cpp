@@ -107,10 +107,10 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
         throw;
     } catch (...) {
         // Nothing of a failed new run is left behind: its checkpoint, the trajectory's
-        // temporaries and this process's unfinished temporaries go, and the directories
-        // the run made (a new --out and its new parents) if nothing else is in them. Files someone else put there while the
-        // run went on stay. A failed resume leaves the directory as it was, with the
-        // checkpoints it wrote.
+        // temporaries and this process's unfinished temporaries go, and the directories the
+        // run made (a new --out and its new parents) if nothing else is in them. Files
+        // someone else put there while the run went on stay. A failed resume leaves the
+        // directory as it was, with the checkpoints it wrote.
         trajectory.reset();
         if (!resuming) {
             std::error_code ec;
