@@ -153,7 +153,8 @@ std::optional<double> slurm_task_memory(const SlurmArgs& a) {
             if (opt.rfind(flag, 0) != 0 || opt.size() == flag.size() ||
                 (opt[flag.size()] != '=' && opt[flag.size()] != ' '))
                 continue;
-            const std::string v = opt.substr(opt.find_first_not_of(' ', flag.size() + 1));
+            const std::size_t at = opt.find_first_not_of(' ', flag.size() + 1);
+            const std::string v = at == std::string::npos ? std::string() : opt.substr(at);
             std::size_t used = 0;
             double x = 0.0;
             try {
