@@ -119,6 +119,21 @@ TEST_F(Cli, CheckWarnsOfATimeStepAboveTheTenthOfTheContactTimeBound) {
     EXPECT_NE(r.err.find(" s exceeds t_c/40 = 1.25e-06 s"), std::string::npos) << r.err;
 }
 
+// A frictional contact's tangential spring and dashpot must be resolved by the time step
+// (absurd values were accepted and came out nearly frictionless).
+TEST_F(Cli, TangentialSpringAndDashpotBeyondTheTimeStepAreRefused) {
+    const auto sc = write("bed.toml", kSmallBed);
+    const std::string rough = " --set contact.friction=0.5";
+    auto r = run("check " + sc.string() + rough);
+    EXPECT_EQ(r.status, 0) << r.err;
+    r = run("check " + sc.string() + rough + " --set contact.tangential_stiffness_ratio=1e12");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("contact.tangential_stiffness_ratio = 1e+12"), std::string::npos) << r.err;
+    r = run("check " + sc.string() + rough + " --set contact.tangential_damping=1e12");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("contact.tangential_damping = 1e+12"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, BadInputExitsWithStatus2AndNamesTheKey) {
     struct Case {
         std::string set, key;

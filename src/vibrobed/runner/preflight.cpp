@@ -179,6 +179,36 @@ void check_md(const RunConfig& c, double speed_bound) {
         throw InputError(dt_key, dt_value,
                          fmt::format("gives {} MD steps per cycle of {} s: not finite", num(steps),
                                      num(c.period())));
+    // The tangential spring and dashpot of a frictional contact must be resolved by the step
+    // as the normal contact is (omega0 dt <= pi/10 at the largest md.timestep): a sticking
+    // contact oscillates at omega_t = sqrt(k_t/m_t), m_t = m_red q/(1 + q) its tangential
+    // mass, and the dashpot relaxes g_t at 2 gamma_t (1 + q)/q. Beyond omega_t dt = 0.5
+    // (12 steps per period) or a relaxation of the whole g_t within a step the explicit
+    // steps are no longer converged: a sticking contact comes out nearly frictionless as the
+    // Coulomb cap chatters from step to step.
+    if (s.contact.frictional() && s.dim > 1) {
+        const double q = s.particles.inertia_factor;
+        const double mt = model.reference_reduced_mass * q / (1.0 + q);
+        if (s.contact.model == NormalLaw::linear) {
+            const double wt = std::sqrt(model.pair.tangential_stiffness / mt);
+            if (!(wt * dt <= 0.5))
+                throw InputError("contact.tangential_stiffness_ratio", num(model.tangential_ratio),
+                                 fmt::format("gives a sticking contact's tangential oscillation "
+                                             "omega_t = {:.4g} 1/s, which the MD time step {:.4g} s "
+                                             "resolves with omega_t dt = {:.3g} > 0.5 (at most {:.3g} "
+                                             "with this step; 2/7 oscillates at the normal "
+                                             "frequency)",
+                                             wt, dt, wt * dt,
+                                             model.tangential_ratio * 0.25 / (wt * dt * wt * dt)));
+        }
+        const double rate = 2.0 * model.tangential_damping * (1.0 + q) / q;
+        if (!(rate * dt <= 1.0))
+            throw InputError("contact.tangential_damping", num(model.tangential_damping),
+                             fmt::format("relaxes the tangential motion at {:.4g} 1/s, faster than "
+                                         "the MD time step {:.4g} s resolves (rate dt = {:.3g} > 1; at "
+                                         "most {:.4g} 1/s with this step)",
+                                         rate, dt, rate * dt, q / (2.0 * (1.0 + q) * dt)));
+    }
     // Certain breakdowns: the MD engine stops when a penetration exceeds half the smallest
     // diameter (beads pass through each other). Refuse what reaches it by construction.
     const double half_d = 0.5 * s.min_diameter();
