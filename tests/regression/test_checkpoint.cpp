@@ -108,6 +108,15 @@ class Checkpoint : public ::testing::Test {
     void TearDown() override { fs::remove_all(dir_); }
     std::string path() const { return (dir_ / "checkpoint").string(); }
 
+    /// The checkpoint of a finished 4-cycle MD run without frames (at path()), for the
+    /// extensions that turn frames on.
+    CheckpointFile finished_without_frames() {
+        RunCallbacks cb;
+        cb.checkpoint.path = path();
+        (void)run_scenario(parse_scenario(bed_toml("md", false, 4)), cb);
+        return read_checkpoint_file(path());
+    }
+
     /// Callbacks that stop a run (Cancelled, as a signal does) after `n` progress calls
     /// (cycles); the checkpoint at path() is written only at the stop and at the end.
     RunCallbacks stopping_after(std::size_t n) {
@@ -315,10 +324,7 @@ TEST_F(Checkpoint, APartialSummaryBeforeTheMeasurementHasNoAverages) {
 // run from the extension's first instant on, the shorter run's closing one included (the
 // instant the extension reopens at).
 TEST_F(Checkpoint, FramesTurnedOnInAnExtensionStartWhereItReopens) {
-    RunCallbacks cb;
-    cb.checkpoint.path = path();
-    (void)run_scenario(parse_scenario(bed_toml("md", false, 4)), cb);
-    const CheckpointFile f = read_checkpoint_file(path());
+    const CheckpointFile f = finished_without_frames();
     std::vector<std::size_t> frames;
     RunCallbacks rcb;
     rcb.resume = &f;
@@ -332,10 +338,7 @@ TEST_F(Checkpoint, FramesTurnedOnInAnExtensionStartWhereItReopens) {
 // written (the reopening instant's and those after it), not those an interval would have
 // given from the first cycle on, and its resume continues them.
 TEST_F(Checkpoint, FramesTurnedOnInAStoppedExtensionAreCountedAsWritten) {
-    RunCallbacks cb;
-    cb.checkpoint.path = path();
-    (void)run_scenario(parse_scenario(bed_toml("md", false, 4)), cb);
-    const CheckpointFile f = read_checkpoint_file(path());
+    const CheckpointFile f = finished_without_frames();
     std::vector<std::size_t> frames;
     RunCallbacks ext = stopping_after(3); // cycles 5, 6 and 7 begun
     ext.resume = &f;
