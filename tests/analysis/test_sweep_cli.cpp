@@ -4,6 +4,7 @@
 // the line and key.
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
+#include "support/build.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -26,8 +27,10 @@ using namespace vibrobed;
 namespace {
 
 // Small fast beds: N = 20, 5 transient + measured cycles; 12 points (6 accelerations x 2
-// restitutions), so X = N(1 - eps)/n_b and A0 omega both vary for the fits.
-const char* kBase = R"(seed = 3
+// restitutions), so X = N(1 - eps)/n_b and A0 omega both vary for the fits. Under the
+// sanitizers (about 15 times slower) the contacts last 1e-4 s instead of 5e-5 s, half
+// the MD steps; the sweeps, kills and stores these tests check are the same.
+const std::string kBase = std::string(R"(seed = 3
 [particles]
 count = 20
 diameter = 1e-3
@@ -38,7 +41,7 @@ frequency = 50.0
 acceleration = 8.0
 [contact]
 restitution = 0.9
-contact_time = 5e-5
+contact_time = )") + (test::kSanitizedBuild ? "1e-4" : "5e-5") + R"(
 [run]
 transient_cycles = 5
 measure_cycles = 10
@@ -143,8 +146,9 @@ void expect_same_record(const RunRecord& a, const RunRecord& b, bool timings) {
 } // namespace
 
 TEST_F(SweepCli, KilledSweepResumesWithEveryPointOnceAndNoFinishedRunRepeated) {
-    // 40 measured cycles make each run ~0.2-0.3 s, so the kill lands mid-sweep.
-    const auto sweep = write("sweep.toml", sweep_text(40));
+    // 40 measured cycles make each run ~0.2-0.3 s (15 about 1 s under the sanitizers), so
+    // the kill lands mid-sweep.
+    const auto sweep = write("sweep.toml", sweep_text(test::kSanitizedBuild ? 15 : 40));
     const std::string out = p("out"), store = out + "/sweep.sqlite";
     const auto plan = plan_sweep(load_sweep_file(sweep.string()));
     ASSERT_EQ(plan.size(), 12u);
