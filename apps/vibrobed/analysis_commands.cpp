@@ -274,10 +274,8 @@ int cmd_fit(const FitArgs& a) {
     std::cout << fmt::format("fit {}  ({} runs{}{})\n", f.model, q.n, weighting,
                              a.where.empty() ? "" : ", where " + a.where);
     // C carries y's unit over x's (and x2's) to the fitted powers, in SI.
-    const auto unit = [](const std::string& name) { return quantity_unit(name).value_or("?"); };
-    std::string c_unit = unit(a.y);
-    if (unit(a.x) != "1") c_unit += fmt::format(" ({})^-a", unit(a.x));
-    if (a.collapse && unit(a.x2) != "1") c_unit += fmt::format(" ({})^-b", unit(a.x2));
+    const auto known = prefactor_unit(a.y, a.x, a.collapse ? std::optional(a.x2) : std::nullopt);
+    const std::string c_unit = known ? *known : "unit unknown";
     std::cout << fmt::format("  {:<6} {:>14} {:>14}\n", "param", "value", "std. error");
     for (const auto& [name, p] : f.parameters)
         std::cout << fmt::format("  {:<6} {:>14.6g} {:>14.3g}{}\n", name, p.value, p.error,

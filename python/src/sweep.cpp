@@ -287,8 +287,9 @@ least squares on log-log axes (GSL). x, y, x2: store columns, summary fields (do
 paths such as "derived.amplitude") or scenario keys ("drive.acceleration"); y_error: its error (default "<y>_error" where the runs
 have it; "none": unweighted); where: an SQL condition on the runs table. Runs without a
 known error are left out of a weighted fit (docs/sweeps.md). Returns the --json dict: a, [b],
-C, log_C as {"value", "error"}, quality {n, dof, chi2, reduced_chi2, errors_scaled,
-weighted}, skipped_rows_with_null, skipped_rows_without_error.)");
+C, log_C as {"value", "error"}, C_unit (C's SI unit, None when unknown), quality {n, dof,
+chi2, reduced_chi2, errors_scaled, weighted}, skipped_rows_with_null,
+skipped_rows_without_error.)");
 }
 
 } // namespace vibrobed::python

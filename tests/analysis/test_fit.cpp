@@ -206,4 +206,23 @@ TEST(QuantityUnits, SummaryFieldsDerivedParametersAndScenarioKeysCarryTheirUnits
     EXPECT_FALSE(quantity_unit("delta_h / X").has_value()); // an SQL expression
     EXPECT_FALSE(quantity_unit("derived.nosuch").has_value());
     EXPECT_EQ(quantity_label("diagnostics.steps"), "diagnostics.steps");
+    // Counts, rates and the engines' diagnostics.
+    EXPECT_EQ(quantity_unit("collisions.pair"), "1");
+    EXPECT_EQ(quantity_unit("events_per_wall_second"), "1/s");
+    EXPECT_EQ(quantity_unit("diagnostics.events_total"), "1");
+    EXPECT_EQ(quantity_unit("diagnostics.transient_max_overlap"), "m");
+    EXPECT_EQ(quantity_unit("diagnostics.grid_top"), "m");
+}
+
+// The prefactor of y = C x^a (x2^b): y's unit over x's to the fitted powers; a
+// dimensionless x adds nothing; unknown when any of the three is.
+TEST(QuantityUnits, PrefactorCarriesYsUnitOverXsToTheFittedPowers) {
+    EXPECT_EQ(prefactor_unit("delta_h", "A0_omega"), "m (m/s)^-a");
+    EXPECT_EQ(prefactor_unit("delta_h", "A0_omega", std::string("X")), "m (m/s)^-a");
+    EXPECT_EQ(prefactor_unit("sigma", "X"), "1");
+    EXPECT_EQ(prefactor_unit("t_ev", "drive.frequency", std::string("particles.diameter")),
+              "s (1/s)^-a (m)^-b");
+    EXPECT_EQ(prefactor_unit("wall_seconds", "events_per_wall_second"), "s (1/s)^-a");
+    EXPECT_FALSE(prefactor_unit("delta_h / X", "A0_omega").has_value());
+    EXPECT_FALSE(prefactor_unit("delta_h", "A0_omega", std::string("2 * X")).has_value());
 }

@@ -280,6 +280,7 @@ TEST_F(SweepCli, ShardsThroughTheClusterPathCollectToTheSameStoreAsTheLocalPool)
     ASSERT_EQ(r.status, 0) << r.err;
     auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["model"], "power_law");
+    EXPECT_EQ(j["C_unit"], "m (m/s)^-a");
     EXPECT_EQ(j["quality"]["n"], 12);
     EXPECT_EQ(j["y_error"], "delta_h_error");
     EXPECT_GT(j["a"]["error"].get<double>(), 0.0);

@@ -28,6 +28,10 @@ nlohmann::json quality_json(const FitQuality& q) {
 
 bool usable_error(const std::optional<double>& e) { return e && *e > 0.0; }
 
+nlohmann::json unit_json(const std::optional<std::string>& unit) {
+    return unit ? nlohmann::json(*unit) : nlohmann::json(nullptr);
+}
+
 } // namespace
 
 std::optional<std::string> store_quantity_sql(const std::string& name) {
@@ -49,6 +53,7 @@ std::optional<std::string> quantity_unit(const std::string& name) {
     static const std::vector<std::pair<std::string, std::vector<std::string>>> by_unit = {
         {"m",
          {"h_cm_phase0", "h_cm_mean", "h_cm0", "delta_h", "delta_h_mean", "max_overlap",
+          "diagnostics.transient_max_overlap", "diagnostics.grid_top",
           "drive.amplitude", "particles.diameter", "box.width", "box.depth", "box.radius", "box.height", "md.skin", "ed.grid_height"}},
         {"m/s",
          {"A0_omega", "particles.initial_speed", "contact.reference_speed", "ed.resting_speed"}},
@@ -58,7 +63,7 @@ std::optional<std::string> quantity_unit(const std::string& name) {
          {"t_ev", "measured_time", "wall_seconds", "contact.contact_time", "md.timestep",
           "run.cycle_period"}},
         {"1/s",
-         {"mean_spin", "spin_rms", "drive.frequency", "contact.damping",
+         {"mean_spin", "spin_rms", "events_per_wall_second", "drive.frequency", "contact.damping",
           "contact.tangential_damping"}},
         {"1/s^2", {"contact.stiffness_per_mass"}},
         {"J",
@@ -74,7 +79,8 @@ std::optional<std::string> quantity_unit(const std::string& name) {
           "contact.poisson_ratio", "contact.wall_poisson_ratio", "contact.friction",
           "contact.wall_friction", "contact.tangential_stiffness_ratio",
           "ed.tangential_restitution", "ed.wall_tangential_restitution", "dimension", "seed",
-          "run.transient_cycles", "run.measure_cycles", "run.samples_per_cycle"}},
+          "run.transient_cycles", "run.measure_cycles", "run.samples_per_cycle",
+          "collisions.pair", "collisions.plate", "collisions.wall", "collisions.total"}},
     };
     // derived.*: the units of `vibrobed check`'s table (k_t is N/m or Pa by the law: left
     // out).
@@ -95,7 +101,20 @@ std::optional<std::string> quantity_unit(const std::string& name) {
     for (const auto& [unit, names] : by_unit)
         for (const auto& n : names)
             if (n == base) return unit;
+    // The engines' other diagnostics are counts and fractions (docs/FORMATS.md).
+    if (base.starts_with("diagnostics.")) return std::string("1");
     return std::nullopt;
+}
+
+std::optional<std::string> prefactor_unit(const std::string& y, const std::string& x,
+                                          const std::optional<std::string>& x2) {
+    auto unit = quantity_unit(y);
+    const auto ux = quantity_unit(x);
+    const auto ux2 = x2 ? quantity_unit(*x2) : std::optional<std::string>("1");
+    if (!unit || !ux || !ux2) return std::nullopt;
+    if (*ux != "1") *unit += fmt::format(" ({})^-a", *ux);
+    if (*ux2 != "1") *unit += fmt::format(" ({})^-b", *ux2);
+    return unit;
 }
 
 std::string quantity_label(const std::string& name) {
@@ -196,6 +215,7 @@ StoreFit fit_store(const StoreFitRequest& a) {
         j["b"] = param_json(f.exponent_x2);
         j["C"] = param_json(f.prefactor);
         j["log_C"] = param_json(f.log_prefactor);
+        j["C_unit"] = unit_json(prefactor_unit(a.y, a.x, a.x2));
         j["covariance_a_b"] = f.covariance_x1_x2;
         out.parameters = {{"a", f.exponent_x1}, {"b", f.exponent_x2}, {"C", f.prefactor},
                           {"ln C", f.log_prefactor}};
@@ -208,6 +228,7 @@ StoreFit fit_store(const StoreFitRequest& a) {
         j["a"] = param_json(f.exponent);
         j["C"] = param_json(f.prefactor);
         j["log_C"] = param_json(f.log_prefactor);
+        j["C_unit"] = unit_json(prefactor_unit(a.y, a.x));
         out.parameters = {{"a", f.exponent}, {"C", f.prefactor}, {"ln C", f.log_prefactor}};
         out.quality = f.quality;
     }

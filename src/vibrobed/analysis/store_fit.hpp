@@ -28,9 +28,15 @@ namespace vibrobed {
 
 /// The SI unit of a quantity a store can be asked for (summary.json fields as docs/FORMATS.md
 /// lists them, derived parameters, scenario keys as docs/scenario.md lists them): "m",
-/// "m/s", "1" for dimensionless ones; none for a name it does not know (an SQL expression,
-/// a diagnostics counter).
+/// "m/s", "1" for dimensionless ones and counts; none for a name it does not know (an SQL
+/// expression).
 [[nodiscard]] std::optional<std::string> quantity_unit(const std::string& name);
+
+/// The SI unit of the prefactor C of y = C x^a (x2 given: y = C x^a x2^b): y's unit over
+/// x's (and x2's) to the fitted powers, e.g. "m (m/s)^-a"; a dimensionless x adds nothing.
+/// None when one of the three has no known unit.
+[[nodiscard]] std::optional<std::string> prefactor_unit(const std::string& y, const std::string& x,
+                                                        const std::optional<std::string>& x2 = std::nullopt);
 
 /// An axis label: the name and its unit in brackets ("delta_h [m]"), the bare name for a
 /// dimensionless quantity or one of unknown unit.

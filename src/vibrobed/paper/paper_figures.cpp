@@ -438,6 +438,7 @@ PaperResult fig4(const PaperOptions& o, const std::function<void(std::size_t, st
             {"a", c.exponent_x1.value}, {"a_error", c.exponent_x1.error},
             {"b", c.exponent_x2.value}, {"b_error", c.exponent_x2.error},
             {"C", c.prefactor.value},   {"C_error", c.prefactor.error},
+            {"C_unit", "m (m/s)^-a"},
             {"n", c.quality.n}};
         res.summary.push_back(fmt::format(
             "Fig. 4 MD collapse delta_h = C (A0 omega)^a X^b: a = {:.3f} +- {:.3f} (paper 1.5), "

@@ -376,6 +376,7 @@ StudyResult study_3d(const StudyOptions& o,
         res.results["fits"][key] = {{"a", c.exponent_x1.value}, {"a_error", c.exponent_x1.error},
                                     {"b", c.exponent_x2.value}, {"b_error", c.exponent_x2.error},
                                     {"C", c.prefactor.value},   {"C_error", c.prefactor.error},
+                                    {"C_unit", "m (m/s)^-a"},
                                     {"n", c.quality.n}};
         res.summary.push_back(fmt::format(
             "ED collapse ({}): h_cm - h_cm0 = C (A0 omega)^a X^b with a = {:.3f} +- {:.3f}, "
