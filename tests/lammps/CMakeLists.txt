@@ -13,8 +13,11 @@ if(VIBROBED_LMP AND VIBROBED_MPIRUN AND VIBROBED_BUILD_VALIDATION_TESTS)
   vibrobed_test_target(test_lammps_vs_md)
   add_dependencies(test_lammps_vs_md vibrobed_cli)
   vibrobed_warnings(test_lammps_vs_md NO_PEDANTIC)
+  # Two MPI ranks advance in lockstep: beside other busy tests (ctest -j) each exchange
+  # waits for both ranks to get a core, and a 20 s run took 650 s. PROCESSORS 2 keeps the
+  # rest of the suite off the machine's two cores meanwhile.
   gtest_discover_tests(test_lammps_vs_md PROPERTIES LABELS "lammps;validation" TIMEOUT 900
-                       DISCOVERY_TIMEOUT 60)
+                       PROCESSORS 2 DISCOVERY_TIMEOUT 60)
 else()
   message(STATUS "LAMMPS comparison tests not built (no lmp or mpirun, or no validation tests)")
 endif()
