@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <sys/wait.h>
 
@@ -119,6 +121,35 @@ TEST_F(Cli, CheckWarnsOfATimeStepAboveTheTenthOfTheContactTimeBound) {
     EXPECT_NE(r.err.find(" s exceeds t_c/40 = 1.25e-06 s"), std::string::npos) << r.err;
 }
 
+// A 1D column has no tangential motion: friction and tangential restitution are accepted
+// but named in a warning (check and run alike); a 2D bed with friction has no such warning.
+TEST_F(Cli, OneDimensionalColumnWarnsThatFrictionHasNoEffect) {
+    const std::string column = std::string(VIBROBED_SOURCE_DIR) + "/examples/column_eq4.toml";
+    auto r = run("check " + column);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("no effect in 1D"), std::string::npos) << r.err;
+    r = run("check " + column + " --engine md --set contact.friction=0.5");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("warning: contact.friction = 0.5 has no effect in 1D"), std::string::npos)
+        << r.err;
+    r = run("check " + column + " --engine ed --set ed.tangential_restitution=0.3 "
+            "--set contact.wall_friction=0.2");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("contact.wall_friction = 0.2, ed.tangential_restitution = 0.3 have no "
+                         "effect in 1D"),
+              std::string::npos)
+        << r.err;
+    r = run("run " + column + " --engine ed --set ed.tangential_restitution=0.3 --set "
+            "run.transient_cycles=1 --set run.measure_cycles=2 --quiet --out " + (dir_ / "col").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("ed.tangential_restitution = 0.3 has no effect in 1D"), std::string::npos)
+        << r.err;
+    const auto sc = write("bed.toml", kSmallBed);
+    r = run("check " + sc.string() + " --set contact.friction=0.5");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("no effect in 1D"), std::string::npos) << r.err;
+}
+
 // A frictional contact's tangential spring and dashpot must be resolved by the time step
 // (absurd values were accepted and came out nearly frictionless).
 TEST_F(Cli, TangentialSpringAndDashpotBeyondTheTimeStepAreRefused) {
@@ -132,6 +163,27 @@ TEST_F(Cli, TangentialSpringAndDashpotBeyondTheTimeStepAreRefused) {
     r = run("check " + sc.string() + rough + " --set contact.tangential_damping=1e12");
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_NE(r.err.find("contact.tangential_damping = 1e+12"), std::string::npos) << r.err;
+
+    // One k_t for all pairs: in a polydisperse bed the two smallest beads (0.7 d0 at
+    // w = 0.6) oscillate fastest, so the largest ratio the step allows is theirs, smaller by
+    // their reduced mass (0.7^3 in mass for spheres). The same step for both beds.
+    const std::string step = rough + " --set md.timestep=1e-6 --set contact.tangential_stiffness_ratio=";
+    const auto limit = [&](const std::string& extra) {
+        const auto e = run("check " + sc.string() + step + "1e12" + extra);
+        EXPECT_EQ(e.status, 2) << e.err;
+        std::smatch m;
+        EXPECT_TRUE(std::regex_search(e.err, m, std::regex("at most ([0-9.e+-]+) with this step")))
+            << e.err;
+        return m.size() > 1 ? std::stod(m[1].str()) : 0.0;
+    };
+    const std::string poly = " --set particles.polydispersity=0.6";
+    const double mono_limit = limit(""), poly_limit = limit(poly);
+    EXPECT_NEAR(poly_limit / mono_limit, 0.7 * 0.7 * 0.7, 1e-3);
+    const std::string between = fmt::format("{:.6g}", 0.5 * (mono_limit + poly_limit));
+    EXPECT_EQ(run("check " + sc.string() + step + between).status, 0);
+    r = run("check " + sc.string() + step + between + poly);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("contact.tangential_stiffness_ratio = " + between), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, BadInputExitsWithStatus2AndNamesTheKey) {

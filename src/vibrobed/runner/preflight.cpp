@@ -182,13 +182,14 @@ void check_md(const RunConfig& c, double speed_bound) {
     // The tangential spring and dashpot of a frictional contact must be resolved by the step
     // as the normal contact is (omega0 dt <= pi/10 at the largest md.timestep): a sticking
     // contact oscillates at omega_t = sqrt(k_t/m_t), m_t = m_red q/(1 + q) its tangential
-    // mass, and the dashpot relaxes g_t at 2 gamma_t (1 + q)/q. Beyond omega_t dt = 0.5
+    // mass (one k_t for all pairs: fastest for the two smallest beads of a polydisperse
+    // bed), and the dashpot relaxes g_t at 2 gamma_t (1 + q)/q. Beyond omega_t dt = 0.5
     // (12 steps per period) or a relaxation of the whole g_t within a step the explicit
     // steps are no longer converged: a sticking contact comes out nearly frictionless as the
     // Coulomb cap chatters from step to step.
     if (s.contact.frictional() && s.dim > 1) {
         const double q = s.particles.inertia_factor;
-        const double mt = model.reference_reduced_mass * q / (1.0 + q);
+        const double mt = 0.5 * s.mass_of(s.min_diameter()) * q / (1.0 + q);
         if (s.contact.model == NormalLaw::linear) {
             const double wt = std::sqrt(model.pair.tangential_stiffness / mt);
             if (!(wt * dt <= 0.5))
@@ -604,6 +605,7 @@ PreflightReport preflight(const RunConfig& c, const ResourceLimits& limits) {
     if (c.engine == EngineKind::md)
         if (auto w = md_timestep_warning(c, resolved_md_options(c).timestep, speed_bound))
             rep.warnings.push_back(std::move(*w));
+    if (auto w = one_dimensional_friction_warning(c)) rep.warnings.push_back(std::move(*w));
     return rep;
 }
 

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <optional>
 #include <stdexcept>
 #include <utility>
@@ -197,6 +198,26 @@ std::optional<std::string> md_timestep_warning(const RunConfig& c, double timest
                        timestep, tcmin / 40.0);
 }
 
+std::optional<std::string> one_dimensional_friction_warning(const RunConfig& c) {
+    if (c.scenario.dim != 1) return std::nullopt;
+    const ContactSpec& k = c.scenario.contact;
+    std::vector<std::string> keys;
+    if (k.friction > 0.0) keys.push_back(fmt::format("contact.friction = {:g}", k.friction));
+    if (k.wall_friction && *k.wall_friction > 0.0)
+        keys.push_back(fmt::format("contact.wall_friction = {:g}", *k.wall_friction));
+    if (c.engine == EngineKind::ed) {
+        if (c.ed.tangential_restitution > -1.0)
+            keys.push_back(fmt::format("ed.tangential_restitution = {:g}", c.ed.tangential_restitution));
+        if (c.ed.wall_tangential_restitution && *c.ed.wall_tangential_restitution > -1.0)
+            keys.push_back(fmt::format("ed.wall_tangential_restitution = {:g}",
+                                       *c.ed.wall_tangential_restitution));
+    }
+    if (keys.empty()) return std::nullopt;
+    return fmt::format("{} {} no effect in 1D (the beads of a column neither slide sideways nor "
+                       "spin): the column is frictionless",
+                       fmt::join(keys, ", "), keys.size() == 1 ? "has" : "have");
+}
+
 MdOptions resolved_md_options(const RunConfig& c) {
     MdOptions o = c.md;
     o.threads = c.run.threads.value_or(0);
@@ -289,6 +310,7 @@ void complete_result(const RunConfig& c, std::size_t beads, RunResult& out) {
     out.diagnostics.transient_max_overlap = out.measurement.transient_max_overlap;
     out.diagnostics.profile_outside_fraction = out.measurement.profile.outside_fraction();
 
+    if (auto w = one_dimensional_friction_warning(c)) out.warnings.push_back(std::move(*w));
     const double d0 = c.scenario.particles.diameter;
     if (out.stats.max_overlap > 0.05 * d0)
         out.warnings.push_back(fmt::format(

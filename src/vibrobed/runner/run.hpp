@@ -83,6 +83,12 @@ MdOptions resolved_md_options(const RunConfig& config);
 std::optional<std::string> md_timestep_warning(const RunConfig& config, double timestep,
                                                double speed_bound);
 
+/// The warning of tangential keys a 1D column ignores (its beads slide along one line and
+/// do not spin: contact.friction, contact.wall_friction, ed.tangential_restitution and
+/// ed.wall_tangential_restitution have no effect), or nullopt. Reported like the time-step
+/// warning.
+std::optional<std::string> one_dimensional_friction_warning(const RunConfig& config);
+
 /// Derived parameters of a configuration, without running (vibrobed check).
 DerivedParameters derived_parameters(const RunConfig& config);
 
