@@ -14,10 +14,12 @@ if(VIBROBED_LMP AND VIBROBED_MPIRUN AND VIBROBED_BUILD_VALIDATION_TESTS)
   add_dependencies(test_lammps_vs_md vibrobed_cli)
   vibrobed_warnings(test_lammps_vs_md NO_PEDANTIC)
   # Two MPI ranks advance in lockstep: beside other busy tests (ctest -j) each exchange
-  # waits for both ranks to get a core, and a 20 s run took 650 s. PROCESSORS 2 keeps the
-  # rest of the suite off the machine's two cores meanwhile.
-  gtest_discover_tests(test_lammps_vs_md PROPERTIES LABELS "lammps;validation" TIMEOUT 900
-                       PROCESSORS 2 DISCOVERY_TIMEOUT 60)
+  # waits for both ranks to get a core, and a 20 s run took 650 s. RUN_SERIAL keeps the
+  # rest of the suite off the machine meanwhile. One label, lammps: gtest_discover_tests
+  # writes a list-valued property unquoted into the discovered tests' file, where
+  # "lammps;validation" split and shifted every property after it.
+  gtest_discover_tests(test_lammps_vs_md PROPERTIES RUN_SERIAL TRUE TIMEOUT 900 LABELS lammps
+                       DISCOVERY_TIMEOUT 60)
 else()
   message(STATUS "LAMMPS comparison tests not built (no lmp or mpirun, or no validation tests)")
 endif()
