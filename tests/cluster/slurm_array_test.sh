@@ -142,8 +142,8 @@ for _ in $(seq 1 1200); do
 done
 ls requeue/runs/*/checkpoint >/dev/null 2>&1 || { echo "FAIL: no checkpoint appeared"; cat requeue/slurm/* || true; exit 1; }
 scontrol requeue "${jobid}_0"
-# Slurm holds a requeued job back by a begin time two minutes ahead; once it is pending
-# again, that begin time is brought forward so that the task starts at once.
+# Slurm holds a requeued job back by a begin time two to three minutes ahead; once it is
+# pending again, that begin time is brought forward so that the task starts at once.
 for _ in $(seq 1 300); do
   [ "$(squeue -h -j "$jobid" -o %T 2>/dev/null)" = PENDING ] && break
   sleep 0.2
