@@ -7,6 +7,7 @@ option(VIBROBED_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(VIBROBED_BUILD_EXAMPLES "Build the example programs" ON)
 option(VIBROBED_WERROR "Treat warnings as errors" OFF)
 option(VIBROBED_BUILD_PYTHON "Build the Python module (when Python 3 and pybind11 are found)" ON)
+option(VIBROBED_UNITY_BUILD "Compile the orchestration modules, the CLI and the Python module in unity batches" ON)
 # -march=native roughly halves the MD cost (AVX2/FMA in the Gear-5 pass). Results stay
 # bit-identical for a given build; binaries are then tied to CPUs like the build machine's.
 option(VIBROBED_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
@@ -69,6 +70,28 @@ if(VIBROBED_SANITIZE)
 endif()
 if(VIBROBED_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+# Unity batches (CMake's UNITY_BUILD: up to eight sources compiled as one) for the modules
+# that hold no hot loop: the output, runner, LAMMPS, sweep and paper code, the command-line
+# front end and the Python module. Each of their sources parses the same heavy headers
+# (nlohmann-json, fmt, toml++, CLI11, pybind11); in batches they are parsed once, which takes
+# about a quarter off the CPU time of a Release build. The engines, contact laws, scenario
+# and packing code stay one file per object, so batching cannot change how their arithmetic
+# is compiled. Sources of these modules share one namespace per batch: no two may define the
+# same name in an anonymous namespace or declare `using` at namespace scope that another's
+# names would shadow. Under the sanitizers, sources with their own -O0 (above) are compiled
+# alone, as CMake leaves files with per-source options out of batches.
+if(VIBROBED_UNITY_BUILD)
+  foreach(t vibrobed_io vibrobed_runner vibrobed_lammps vibrobed_analysis vibrobed_paper
+            vibrobed_cli _vibrobed)
+    if(TARGET ${t})
+      set_target_properties(${t} PROPERTIES UNITY_BUILD ON)
+    endif()
+  endforeach()
+  # Its HDF5 handle types live in an anonymous namespace and are members of a type the
+  # header declares, which GCC refuses once the file is included into a batch.
+  set_source_files_properties(src/vibrobed/io/trajectory_h5md.cpp TARGET_DIRECTORY vibrobed_io
+                              PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 include(VibrobedInstall)
 

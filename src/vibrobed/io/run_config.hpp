@@ -79,6 +79,10 @@ struct RunConfig {
         return scenario.drive.frequency > 0.0 ? 1.0 / scenario.drive.frequency
                                               : run.cycle_period;
     }
+    /// Time between samples [s]: T / run.samples_per_cycle.
+    [[nodiscard]] double sample_interval() const {
+        return period() / static_cast<double>(run.samples_per_cycle);
+    }
 };
 
 } // namespace vibrobed

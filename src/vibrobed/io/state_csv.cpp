@@ -211,9 +211,9 @@ template <int Dim> class Parser {
 };
 
 /// Splits a stream of chunks into lines and feeds them to a parser of the right dimension.
-class Reader {
+class CsvReader {
   public:
-    Reader(int dim, const std::string& name, const std::string& key) : name_(name), key_(key) {
+    CsvReader(int dim, const std::string& name, const std::string& key) : name_(name), key_(key) {
         switch (dim) {
         case 1:
             parser_.emplace<Parser<1>>(name, key);
@@ -341,7 +341,7 @@ std::string write_rows(const std::vector<Vec<Dim>>& position, const std::vector<
 
 StateFile parse_state_csv(std::string_view text, int dim, const std::string& name,
                           const std::string& key) {
-    Reader r(dim, name, key);
+    CsvReader r(dim, name, key);
     r.feed(text);
     return r.finish();
 }
@@ -356,7 +356,7 @@ StateFile read_state_csv(const std::string& path, int dim, const std::string& ke
         throw InputError(key, shown_path(path), "is a directory, not a CSV file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(key, shown_path(path), "the file cannot be read");
-    Reader r(dim, path, key);
+    CsvReader r(dim, path, key);
     std::string buf(std::size_t{1} << 16, '\0');
     std::size_t total = 0;
     while (in) {

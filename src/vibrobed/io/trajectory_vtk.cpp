@@ -57,9 +57,9 @@ void field(Buffer& b, const char* type, const char* name, const std::string& val
 
 /// JSON text that can stand in an XML comment (which must not contain "--"): a '-' after
 /// a '-' can only occur inside a JSON string, where \u002d means the same character.
-std::string comment_safe_json(const std::string& json) {
+std::string comment_safe_json(const std::string& text) {
     std::string out;
-    for (const char c : json) {
+    for (const char c : text) {
         if (c == '-' && !out.empty() && out.back() == '-') out += "\\u002d";
         else out += c;
     }

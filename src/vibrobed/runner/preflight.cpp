@@ -21,10 +21,6 @@ namespace {
 
 std::string num(double v) { return number_text(v); }
 
-double sample_interval(const RunConfig& c) {
-    return c.period() / static_cast<double>(c.run.samples_per_cycle);
-}
-
 /// The value of a scenario key as text, for messages.
 std::string value_of(const RunConfig& c, const std::string& key) {
     const Scenario& s = c.scenario;
@@ -165,7 +161,7 @@ void check_md(const RunConfig& c, double speed_bound) {
                                      num(w.stiffness), num(w.damping)));
     // The time step and the steps per cycle.
     const double tc_min = md_min_contact_time(s, speed_bound);
-    const double dt = md_resolve_timestep(s, c.md, sample_interval(c), speed_bound);
+    const double dt = md_resolve_timestep(s, c.md, c.sample_interval(), speed_bound);
     const bool given = c.md.timestep > 0.0;
     const std::string dt_key = given ? "md.timestep" : kkey;
     const std::string dt_value = given ? num(c.md.timestep) : kvalue;
@@ -433,7 +429,7 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work, double s
     // Work.
     if (!with_work) {
     } else if (md) {
-        const double dt = md_resolve_timestep(s, c.md, sample_interval(c), speed_bound);
+        const double dt = md_resolve_timestep(s, c.md, c.sample_interval(), speed_bound);
         const double steps_per_cycle = T / dt;
         e.work_unit = "particle-steps";
         const bool sample_bound = c.md.timestep <= 0.0

@@ -36,10 +36,6 @@ template <class F> decltype(auto) in_dimension(const RunConfig& c, F&& f) {
     return with_dimension(c.scenario.dim, std::forward<F>(f));
 }
 
-double sample_interval(const RunConfig& c) {
-    return c.period() / static_cast<double>(c.run.samples_per_cycle);
-}
-
 /// The initial state of a run (runner/preflight.hpp: the state CSV read with the scenario,
 /// or the packing, the ED lattice with its play).
 template <int D> ParticleState<D> initial_state_of(const RunConfig& c) {
@@ -221,7 +217,7 @@ std::optional<std::string> one_dimensional_friction_warning(const RunConfig& c) 
 MdOptions resolved_md_options(const RunConfig& c) {
     MdOptions o = c.md;
     o.threads = c.run.threads.value_or(0);
-    o.timestep = md_resolve_timestep(c.scenario, c.md, sample_interval(c), initial_speed_bound_of(c));
+    o.timestep = md_resolve_timestep(c.scenario, c.md, c.sample_interval(), initial_speed_bound_of(c));
     return o;
 }
 
@@ -281,9 +277,9 @@ DerivedParameters derived_parameters(const RunConfig& c) {
     d.n_b = nb;
     d.h_cm0 = resting_height_of(s, n);
     d.X = dissipation_parameter(n, nb, s.contact.restitution);
-    d.sample_interval = sample_interval(c);
+    d.sample_interval = c.sample_interval();
     if (soft_sphere(c.engine) && tc_min) {
-        const double dt = md_resolve_timestep(s, c.md, sample_interval(c), v0);
+        const double dt = md_resolve_timestep(s, c.md, c.sample_interval(), v0);
         d.md = MdStepping{.timestep = dt,
                           .timestep_over_contact_time = dt / *tc_min,
                           .steps_per_cycle = std::llround(c.period() / dt),
