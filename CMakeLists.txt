@@ -47,26 +47,23 @@ add_subdirectory(apps/vibrobed)
 # output, checkpoint, runner and sweep code are built without optimisation: they hold no
 # hot loop, and -O0 compiles them in two thirds of the time. The engines, the scenario and
 # packing code, and the parsers and checks the fuzzers drive (scenario TOML, state CSV,
-# sweep files, the pre-flight check) keep the preset's -O1.
+# sweep files, the pre-flight check) keep the preset's -O1. The -O0 is set per module and
+# the -O1 of those parsers per file, so that the -O0 files of a module can share unity
+# batches (CMake compiles files with options of their own alone).
 if(VIBROBED_SANITIZE)
-  foreach(t vibrobed_cli vibrobed_lammps vibrobed_paper vibrobed_study)
+  foreach(t vibrobed_cli vibrobed_lammps vibrobed_paper vibrobed_study vibrobed_io
+            vibrobed_runner vibrobed_analysis)
     target_compile_options(${t} PRIVATE -O0)
   endforeach()
   set(_vibrobed_lib ${PROJECT_SOURCE_DIR}/src/vibrobed)
-  foreach(f writers summary output_check trajectory trajectory_xyz trajectory_h5md
-            trajectory_vtk checkpoint profile_table)
-    set_source_files_properties(${_vibrobed_lib}/io/${f}.cpp TARGET_DIRECTORY vibrobed_io
-                                PROPERTIES COMPILE_OPTIONS -O0)
+  foreach(f io/scenario_toml io/state_csv io/text_file io/scenario_document)
+    set_source_files_properties(${_vibrobed_lib}/${f}.cpp TARGET_DIRECTORY vibrobed_io
+                                PROPERTIES COMPILE_OPTIONS -O1)
   endforeach()
-  foreach(f run run_output checkpoint)
-    set_source_files_properties(${_vibrobed_lib}/runner/${f}.cpp TARGET_DIRECTORY vibrobed_runner
-                                PROPERTIES COMPILE_OPTIONS -O0)
-  endforeach()
-  foreach(f run_id run_claim run_directory results_store sweep_runner slurm_script fit store_fit
-            series_sweeps)
-    set_source_files_properties(${_vibrobed_lib}/analysis/${f}.cpp TARGET_DIRECTORY vibrobed_analysis
-                                PROPERTIES COMPILE_OPTIONS -O0)
-  endforeach()
+  set_source_files_properties(${_vibrobed_lib}/runner/preflight.cpp TARGET_DIRECTORY vibrobed_runner
+                              PROPERTIES COMPILE_OPTIONS -O1)
+  set_source_files_properties(${_vibrobed_lib}/analysis/sweep_spec.cpp
+                              TARGET_DIRECTORY vibrobed_analysis PROPERTIES COMPILE_OPTIONS -O1)
 endif()
 if(VIBROBED_BUILD_PYTHON)
   add_subdirectory(python)
@@ -79,8 +76,8 @@ endif()
 # and packing code stay one file per object, so batching cannot change how their arithmetic
 # is compiled. Sources of these modules share one namespace per batch: no two may define the
 # same name in an anonymous namespace or declare `using` at namespace scope that another's
-# names would shadow. Under the sanitizers, sources with their own -O0 (above) are compiled
-# alone, as CMake leaves files with per-source options out of batches.
+# names would shadow. Under the sanitizers, the parsers with their own -O1 (above) are
+# compiled alone, as CMake leaves files with per-source options out of batches.
 if(VIBROBED_UNITY_BUILD)
   foreach(t vibrobed_io vibrobed_runner vibrobed_lammps vibrobed_analysis vibrobed_paper
             vibrobed_cli _vibrobed)
