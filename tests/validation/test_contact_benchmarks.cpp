@@ -257,3 +257,73 @@ template <int Dim> void slide_then_roll(NormalLaw law) {
 TEST(SlideThenRoll, LinearLaw2D) { slide_then_roll<2>(NormalLaw::linear); }
 TEST(SlideThenRoll, LinearLaw3D) { slide_then_roll<3>(NormalLaw::linear); }
 TEST(SlideThenRoll, HertzLaw3D) { slide_then_roll<3>(NormalLaw::hertz); }
+
+// The automatic MD step resolves a sticking Hertz-Mindlin contact's tangential oscillation,
+// which is faster than the normal one (omega_t/omega_n = sqrt(2 (1 - nu)/(2 - nu) (1 + q)/q),
+// 1.70 for nu = 0.3 spheres): a sphere hits the plate at a small angle with a large mu and
+// sticks; its contact point's tangential restitution beta0 = -g_t'/g_t (about -0.91: the
+// tangential spring reverses the contact point almost twice) depends on where within a step
+// the contact begins, so the worst error over eight starting heights within a step is compared.
+TEST(HertzMindlin, AutomaticStepResolvesTheStickingTangentialOscillation) {
+    const double E = 2.1e11, nu = 0.3, rho = 7850, r = 0.5e-3, mu = 1.0, eps = 0.9, V = 1.0;
+    const double th = 10.0 * kPi / 180.0;
+    const double vn = V * std::cos(th), vt = V * std::sin(th);
+    Scenario s = hertz_scenario(1, 2 * r, rho, E, nu, mu, eps, 0.05);
+    s.dim = 3;
+    s.box.sides = SideBoundary::periodic;
+    const double ratio = md_tangential_frequency_ratio(s);
+    EXPECT_NEAR(ratio, std::sqrt(2 * (1 - nu) / (2 - nu) * (1 + 0.4) / 0.4), 1e-12);
+    const double dt_auto = md_automatic_timestep(s, V);
+    const double dt_old = md_min_contact_time(s, V) / 50.0; // the step without the ratio
+    EXPECT_NEAR(dt_old / dt_auto, ratio, 1e-12);
+    auto beta0 = [&](double dt, double start) {
+        ParticleState<3> st;
+        st.position = {Vec<3>{{0.025, 0.025, r + 1e-7 + start * vn * dt}}};
+        st.velocity = {Vec<3>{{vt, 0.0, -vn}}};
+        st.diameter = {2 * r};
+        st.mass = {s.mass_of(2 * r)};
+        MdOptions o;
+        o.timestep = dt;
+        MdEngine<3> e(s, o, st);
+        const auto rec = record_collision(e, plate_touches);
+        // Contact point at -r e_z: g_t = v_x - r w_y.
+        return -(rec.after.velocity[0][0] - r * rec.after.spin[0][1]) / vt;
+    };
+    const double converged = beta0(dt_auto / 100.0, 0.0);
+    auto worst_error = [&](double dt) {
+        double worst = 0.0;
+        for (int k = 0; k < 8; ++k)
+            worst = std::max(worst, std::abs(beta0(dt, k / 8.0) - converged));
+        return worst;
+    };
+    const double at_auto = worst_error(dt_auto), at_old = worst_error(dt_old);
+    std::printf("  Hertz-Mindlin sticking beta0 = %.5f (t_c,min/5000); worst error over the "
+                "contact's start in a step: %.4f at the automatic step, %.4f at t_c,min/50\n",
+                converged, at_auto, at_old);
+    // The error is first order in the step (where the contact begins within it): 2% at the
+    // automatic step, as the normal restitution's at t_c/50 (docs/validation.md), where the
+    // step that ignored the tangential spring left 3.5%.
+    EXPECT_LT(std::abs(converged), 1.0);
+    EXPECT_LT(at_auto, 0.025);
+    EXPECT_LT(at_auto, at_old / 1.4);
+}
+
+// omega_t/omega_n is 1 where the step needs no change: no friction, the linear law (whose
+// k_t the pre-flight checks), a column; for disks q = 1/2 gives a smaller ratio.
+TEST(HertzMindlin, TangentialFrequencyRatioOnlyShortensHertzFrictionSteps) {
+    Scenario s = hertz_scenario(10, 1e-3, 7850, 2.1e11, 0.3, 0.5, 0.9, 0.05);
+    s.dim = 2;
+    s.particles.inertia_factor = 0.5;
+    EXPECT_NEAR(md_tangential_frequency_ratio(s), std::sqrt(1.4 / 1.7 * 3.0), 1e-12);
+    s.dim = 1;
+    EXPECT_EQ(md_tangential_frequency_ratio(s), 1.0);
+    s.dim = 3;
+    s.contact.friction = 0.0;
+    s.contact.wall_friction = 0.0;
+    EXPECT_EQ(md_tangential_frequency_ratio(s), 1.0);
+    Scenario lin = s;
+    lin.contact = ContactSpec::linear(0.9, 0.9, 1e-4);
+    lin.contact.friction = 0.5;
+    EXPECT_EQ(md_tangential_frequency_ratio(lin), 1.0);
+    EXPECT_EQ(md_automatic_timestep(lin, 0.0), md_min_contact_time(lin, 0.0) / 50.0);
+}

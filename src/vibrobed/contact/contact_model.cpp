@@ -142,4 +142,18 @@ double md_min_contact_time(const Scenario& s, double initial_max_speed) {
     return std::min(pair, wall);
 }
 
+double md_tangential_frequency_ratio(const Scenario& s) {
+    const MdContactModel m = make_md_contact_model(s);
+    if (m.normal != NormalLaw::hertz || !m.frictional || s.dim == 1) return 1.0;
+    const double q = s.particles.inertia_factor;
+    const double r_min = 0.5 * s.min_diameter();
+    const ContactCoefficients w = m.wall(s.mass_of(s.min_diameter()), r_min);
+    double stiffness_ratio = 0.0; // k_t / (dF/d delta)
+    if (m.pair.friction > 0.0)
+        stiffness_ratio = m.pair.tangential_stiffness / (1.5 * m.pair.stiffness);
+    if (m.wall_friction > 0.0)
+        stiffness_ratio = std::max(stiffness_ratio, w.tangential_stiffness / (1.5 * w.stiffness));
+    return std::max(1.0, std::sqrt(stiffness_ratio * (1.0 + q) / q));
+}
+
 } // namespace vibrobed

@@ -80,4 +80,15 @@ struct MdContactModel {
 /// shorter of the bead-bead and bead-wall contacts of the smallest beads at md_speed_bound.
 [[nodiscard]] double md_min_contact_time(const Scenario& scenario, double initial_speed_bound);
 
+/// How much faster than the normal motion a sticking Hertz-Mindlin contact oscillates
+/// tangentially, omega_t/omega_n >= 1 (1 when no Hertz contact has friction, and in 1D).
+/// At one overlap delta the tangential stiffness is k_t = 8 G* sqrt(R* delta), the normal
+/// one dF/d delta = (3/2) k_h sqrt(R* delta), and the tangential effective mass is
+/// m_red q/(1 + q) (q the inertia factor), so omega_t/omega_n = sqrt(k_t/(dF/d delta)
+/// (1 + q)/q) whatever the overlap: about 1.7 for spheres of nu = 0.3, 1.6 for disks. The
+/// larger of the pairs' and the walls' (those with mu > 0). The linear law's tangential
+/// spring is the user's k_t = kappa K (2/7 K oscillates at the normal frequency), checked
+/// by the pre-flight instead.
+[[nodiscard]] double md_tangential_frequency_ratio(const Scenario& scenario);
+
 } // namespace vibrobed

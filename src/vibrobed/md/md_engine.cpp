@@ -16,10 +16,14 @@
 
 namespace vibrobed {
 
+double md_automatic_timestep(const Scenario& s, double initial_speed_bound) {
+    return md_min_contact_time(s, initial_speed_bound) / (50.0 * md_tangential_frequency_ratio(s));
+}
+
 double md_resolve_timestep(const Scenario& s, const MdOptions& o, double sample_interval,
                            double initial_speed_bound) {
     const double requested =
-        o.timestep > 0.0 ? o.timestep : md_min_contact_time(s, initial_speed_bound) / 50.0;
+        o.timestep > 0.0 ? o.timestep : md_automatic_timestep(s, initial_speed_bound);
     if (!(sample_interval > 0.0)) return requested;
     const double steps = std::ceil(sample_interval / requested * (1.0 - 1e-12));
     return sample_interval / std::max(1.0, steps);

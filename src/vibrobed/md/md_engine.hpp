@@ -34,8 +34,14 @@
 
 namespace vibrobed {
 
-/// The MD time step [s]: options.timestep (or t_c,min/50 when 0, md_min_contact_time) reduced
-/// to the nearest divisor of sample_interval [s], so samples fall exactly on steps.
+/// The automatic MD time step [s] (md.timestep = 0): t_c,min/50 (md_min_contact_time), and
+/// for Hertz-Mindlin friction 50 steps of the faster tangential oscillation as well,
+/// t_c,min/(50 omega_t/omega_n) (md_tangential_frequency_ratio).
+/// initial_speed_bound [m/s] as for md_speed_bound (it matters only for Hertz).
+[[nodiscard]] double md_automatic_timestep(const Scenario& scenario, double initial_speed_bound);
+
+/// The MD time step [s]: options.timestep (or md_automatic_timestep when 0) reduced to the
+/// nearest divisor of sample_interval [s], so samples fall exactly on steps.
 /// initial_speed_bound [m/s] as for md_speed_bound (it matters only for Hertz).
 double md_resolve_timestep(const Scenario& scenario, const MdOptions& options,
                            double sample_interval, double initial_speed_bound = 0.0);

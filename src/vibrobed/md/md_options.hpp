@@ -10,7 +10,8 @@ enum class Integrator {
 };
 
 struct MdOptions {
-    /// Time step t_MD [s]; 0 = automatic (t_c/50, and a divisor of the sampling interval).
+    /// Time step t_MD [s]; 0 = automatic (md_automatic_timestep: t_c/50, shorter with
+    /// Hertz-Mindlin friction; a divisor of the sampling interval).
     double timestep = 0.0;
     Integrator integrator = Integrator::gear5;
     /// Verlet-list skin [m]; 0 = automatic, md_automatic_skin() below.

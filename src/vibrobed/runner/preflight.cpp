@@ -433,7 +433,7 @@ ResourceEstimate estimate_resources(const RunConfig& c, bool with_work, double s
         const double steps_per_cycle = T / dt;
         e.work_unit = "particle-steps";
         const bool sample_bound = c.md.timestep <= 0.0
-                                      ? S >= T / (md_min_contact_time(s, speed_bound) / 50.0)
+                                      ? S >= T / md_automatic_timestep(s, speed_bound)
                                       : S >= T / c.md.timestep;
         e.work_factors = {{"beads N", N, "particles.count"},
                           {"cycles", cycles,

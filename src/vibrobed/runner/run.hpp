@@ -72,9 +72,9 @@ struct RunResult {
 /// bins and range (what run_scenario hands to sample()).
 SamplingPlan sampling_plan(const RunConfig& config);
 
-/// The MD options run_scenario uses: md.timestep resolved (t_c/50 when 0, reduced to a
-/// divisor of the sample interval; md_resolve_timestep) and the threads from run.threads
-/// (every core when not given).
+/// The MD options run_scenario uses: md.timestep resolved (md_automatic_timestep when 0,
+/// reduced to a divisor of the sample interval; md_resolve_timestep) and the threads from
+/// run.threads (every core when not given).
 MdOptions resolved_md_options(const RunConfig& config);
 
 /// The warning of an MD time step above the paper's bound t_c/40 (t_c the shortest contact
