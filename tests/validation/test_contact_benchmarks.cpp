@@ -289,7 +289,7 @@ TEST(HertzMindlin, AutomaticStepResolvesTheStickingTangentialOscillation) {
         // Contact point at -r e_z: g_t = v_x - r w_y.
         return -(rec.after.velocity[0][0] - r * rec.after.spin[0][1]) / vt;
     };
-    const double converged = beta0(dt_auto / 100.0, 0.0);
+    const double converged = beta0(dt_old / 100.0, 0.0); // t_c,min/5000
     auto worst_error = [&](double dt) {
         double worst = 0.0;
         for (int k = 0; k < 8; ++k)
@@ -300,9 +300,10 @@ TEST(HertzMindlin, AutomaticStepResolvesTheStickingTangentialOscillation) {
     std::printf("  Hertz-Mindlin sticking beta0 = %.5f (t_c,min/5000); worst error over the "
                 "contact's start in a step: %.4f at the automatic step, %.4f at t_c,min/50\n",
                 converged, at_auto, at_old);
-    // The error is first order in the step (where the contact begins within it): 2% at the
-    // automatic step, as the normal restitution's at t_c/50 (docs/validation.md), where the
-    // step that ignored the tangential spring left 3.5%.
+    // The error is first order in the step (where the contact begins within it): 0.021 at
+    // the automatic step (2% of beta0, as the normal restitution's error at t_c/50,
+    // docs/validation.md), against 0.036 at the step that ignored the tangential spring; a
+    // first-order error shrinks by the ratio of the steps, 1.70.
     EXPECT_LT(std::abs(converged), 1.0);
     EXPECT_LT(at_auto, 0.025);
     EXPECT_LT(at_auto, at_old / 1.4);
@@ -314,6 +315,7 @@ TEST(HertzMindlin, TangentialFrequencyRatioOnlyShortensHertzFrictionSteps) {
     Scenario s = hertz_scenario(10, 1e-3, 7850, 2.1e11, 0.3, 0.5, 0.9, 0.05);
     s.dim = 2;
     s.particles.inertia_factor = 0.5;
+    // 2 (1 - nu)/(2 - nu) = 1.4/1.7, (1 + q)/q = 3.
     EXPECT_NEAR(md_tangential_frequency_ratio(s), std::sqrt(1.4 / 1.7 * 3.0), 1e-12);
     s.dim = 1;
     EXPECT_EQ(md_tangential_frequency_ratio(s), 1.0);
