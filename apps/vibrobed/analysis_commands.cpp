@@ -36,6 +36,7 @@ struct SweepArgs {
     bool quiet = false;
     bool dry_run = false;
     bool force = false;
+    bool retry_failed = false;
 };
 
 struct SlurmArgs {
@@ -46,6 +47,7 @@ struct SlurmArgs {
     std::size_t cpus_per_task = 1;
     std::vector<std::string> sbatch_options;
     bool force = false;
+    bool retry_failed = false;
 };
 
 struct CollectArgs {
@@ -100,6 +102,7 @@ int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
     o.store_path = a.store;
     o.cancel = cancel;
     o.limits = limits;
+    o.retry_failed = a.retry_failed;
     const bool tty = !a.quiet && isatty(STDERR_FILENO);
     bool shown = false;
     auto progress = [&](const SweepProgress& p) {
@@ -126,13 +129,19 @@ int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
                                                        r.elsewhere)
                                          : std::string(),
                              r.resumed);
+    if (r.failed_before)
+        std::cout << fmt::format("{} runs not rerun: this build failed them before (--retry-failed "
+                                 "reruns them)\n",
+                                 r.failed_before);
     std::cout << "results in " << o.out_dir
               << (o.use_store ? " (store " + store_path_for(o.out_dir, o.store_path) + ")" : "")
               << '\n';
-    if (r.failed) {
+    if (r.failed || r.failed_before) {
         for (const auto& f : r.failures) std::cerr << "failed: " << f << '\n';
-        throw SimulationError(fmt::format("{} of {} runs failed (first: {}); rerun to retry them",
-                                          r.failed, r.planned, r.failures.front()));
+        throw SimulationError(fmt::format("{} of {} runs failed (first: {}); {}",
+                                          r.failed + r.failed_before, r.planned,
+                                          r.failures.front(),
+                                          "rerun with --retry-failed to retry them"));
     }
     return 0;
 }
@@ -203,6 +212,7 @@ int cmd_slurm(const SlurmArgs& a) {
     o.tasks = slurm_task_count(runs, a.tasks, a.runs_per_task);
     o.cpus_per_task = a.cpus_per_task;
     o.sbatch_options = a.sbatch_options;
+    o.retry_failed = a.retry_failed;
     if (o.out_dir.find_first_of("\"\n") != std::string::npos)
         throw InputError(fmt::format("--out {}: a '\"' or line break cannot be written into the "
                                      "#SBATCH lines",
@@ -318,6 +328,8 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action,
     sweep->add_flag("--dry-run", sweep_args->dry_run, "validate and list the runs, run nothing");
     sweep->add_flag("--force", sweep_args->force,
                     "run although a run's estimated memory or work exceeds its limit");
+    sweep->add_flag("--retry-failed", sweep_args->retry_failed,
+                    "rerun the runs this build failed before (skipped by default)");
 
     auto* slurm = sweep->add_subcommand("slurm", "write DIR/sweep.sbatch, a Slurm job array of shards");
     slurm->add_option("sweep_file", slurm_args->sweep_file, "sweep file (TOML)")
@@ -337,6 +349,8 @@ void add_analysis_commands(CLI::App& app, std::function<int()>& action,
     slurm->add_option("--cpus-per-task", slurm_args->cpus_per_task, "worker threads per task")
         ->check(positive_count());
     slurm->add_flag("--force", slurm_args->force, "do not check the runs' memory and work");
+    slurm->add_flag("--retry-failed", slurm_args->retry_failed,
+                    "the tasks rerun the runs this build failed before");
     slurm->add_option("--sbatch-option", slurm_args->sbatch_options,
                       "extra #SBATCH line, e.g. --sbatch-option=--time=02:00:00");
 

@@ -312,7 +312,8 @@ int cmd_paper(const std::string& figure, PaperOptions o, bool quiet) {
     }
     if (unexpected)
         throw SimulationError(fmt::format("{} run(s) failed for another reason than a physics "
-                                          "breakdown (listed above; one: {}); rerun to retry them",
+                                          "breakdown (listed above; one: {}); rerun with --retry-failed to "
+                                          "retry them",
                                           unexpected, first_unexpected));
     return 0;
 }
@@ -337,7 +338,7 @@ int cmd_study(const std::string& name, StudyOptions o, bool quiet) {
                              name, o.out_dir, o.out_dir);
     if (r.unexpected_failures)
         throw SimulationError(fmt::format("{} run(s) failed for another reason than a physics "
-                                          "breakdown (listed above); rerun to retry them",
+                                          "breakdown (listed above); rerun with --retry-failed to retry them",
                                           r.unexpected_failures));
     return 0;
 }
@@ -492,6 +493,8 @@ int main(int argc, char** argv) {
     paper->add_option("--jobs", paper_options.jobs, "worker threads (default: all cores)")
         ->check(positive_count());
     paper->add_flag("--quiet", paper_quiet, "no progress line");
+    paper->add_flag("--retry-failed", paper_options.retry_failed,
+                    "rerun the runs this build failed before (skipped by default)");
 
     std::string study_name;
     StudyOptions study_options;
@@ -506,6 +509,8 @@ int main(int argc, char** argv) {
     study->add_option("--jobs", study_options.jobs, "worker threads (default: all cores)")
         ->check(positive_count());
     study->add_flag("--quiet", study_quiet, "no progress line");
+    study->add_flag("--retry-failed", study_options.retry_failed,
+                    "rerun the runs this build failed before (skipped by default)");
 
     std::string plot_dir, plot_x = "A0_omega", plot_y = "delta_h", plot_where, plot_out;
     bool plot_linear = false;

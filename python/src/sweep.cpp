@@ -92,6 +92,7 @@ py::dict report_dict(const SweepReport& r, const std::string& out) {
     d["ran"] = r.ran;
     d["resumed"] = r.resumed;
     d["failed"] = r.failed;
+    d["failed_before"] = r.failed_before;
     d["elsewhere"] = r.elsewhere;
     d["jobs"] = r.jobs;
     d["failures"] = py::cast(r.failures);
@@ -118,7 +119,7 @@ InputError without_dict_lines(const InputError& e) {
 }
 
 py::dict sweep(const py::object& spec_arg, std::size_t jobs, const py::object& out,
-               const py::object& progress) {
+               const py::object& progress, bool retry_failed) {
     std::optional<SweepSpec> parsed;
     std::vector<PlannedRun> plan;
     try {
@@ -136,6 +137,7 @@ py::dict sweep(const py::object& spec_arg, std::size_t jobs, const py::object& o
     else
         o.out_dir = fs::path(spec.path).stem().string() + ".sweep";
     o.jobs = jobs;
+    o.retry_failed = retry_failed;
     Interruptible interrupt;
     o.cancel = &interrupt.token();
     std::mutex mu;
@@ -273,7 +275,7 @@ py::dict fit(const py::object& dir, const std::string& x, const std::string& y,
 
 void bind_sweep(py::module_& m) {
     m.def("_sweep", &sweep, py::arg("spec"), py::arg("jobs") = 0, py::arg("out") = py::none(),
-          py::arg("progress") = py::none(),
+          py::arg("progress") = py::none(), py::arg("retry_failed") = false,
           "Runs a sweep (see vibrobed.sweep); progress(done, total, failed) with the GIL held.");
     m.def("_load_sweep", &load_sweep, py::arg("dir"), py::arg("store") = py::none(),
           "The runs of a sweep directory's store as columns (see vibrobed.load_sweep).");

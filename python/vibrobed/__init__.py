@@ -67,7 +67,7 @@ def run(scenario, out=None, progress=True):
             bar.close()
 
 
-def sweep(spec, jobs=0, out=None, progress=True):
+def sweep(spec, jobs=0, out=None, progress=True, retry_failed=False):
     """Runs a parameter sweep into a resumable results store, as ``vibrobed sweep``.
 
     Args:
@@ -79,10 +79,14 @@ def sweep(spec, jobs=0, out=None, progress=True):
         out: the sweep directory (default for a file: ``<stem>.sweep``; required for a
             dict). An existing one is resumed: stored runs are not repeated.
         progress: True: a bar on stderr; a callable: ``progress(done, total, failed)``.
+        retry_failed: rerun the runs this build failed before. By default they are not
+            rerun (the engines are deterministic: they would fail the same way) and are
+            counted in failed_before and listed in failures; failures recorded by another
+            build, and failed LAMMPS runs, are always retried.
 
     Returns a dict: out, planned, already_done, recovered (complete run directories
     committed before running), ran, resumed (of those, continued from a checkpoint), failed,
-    elsewhere (runs another process holds or finished meanwhile: left to it), jobs (workers
+    failed_before (not rerun: this build failed them before), elsewhere (runs another process holds or finished meanwhile: left to it), jobs (workers
     used), failures (run id: message, for runs that broke down; the others are stored) and
     failure_kinds ("simulation" or "input", in the same order). Read the results with
     ``load_sweep(out)`` and fit them with ``fit(out)``. Ctrl-C stops the runs in progress
@@ -97,7 +101,7 @@ def sweep(spec, jobs=0, out=None, progress=True):
     else:
         bar, callback = None, (progress if callable(progress) else None)
     try:
-        return _vibrobed._sweep(spec, jobs, out, callback)
+        return _vibrobed._sweep(spec, jobs, out, callback, retry_failed)
     finally:
         if bar is not None:
             bar.close()

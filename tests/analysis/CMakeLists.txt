@@ -22,5 +22,7 @@ vibrobed_analysis_test(test_run_id_neutral_keys unit test_run_id_neutral_keys.cp
 find_package(SQLite3 REQUIRED)
 vibrobed_analysis_test(test_sweep_durability cli test_sweep_durability.cpp)
 target_link_libraries(test_sweep_durability PRIVATE SQLite::SQLite3)
+# Turns a store into one of an earlier schema (no failures.build column).
+target_link_libraries(test_sweep_cli PRIVATE SQLite::SQLite3)
 # Writes another program's SQLite database to check it is refused unchanged.
 target_link_libraries(test_sweep_hardening PRIVATE SQLite::SQLite3)

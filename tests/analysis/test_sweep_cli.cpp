@@ -4,6 +4,8 @@
 // the line and key.
 #include "vibrobed/analysis/results_store.hpp"
 #include "vibrobed/analysis/sweep_spec.hpp"
+#include "vibrobed/io/checkpoint.hpp"
+#include "vibrobed/io/writers.hpp"
 #include "support/build.hpp"
 
 #include <chrono>
@@ -16,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
+#include <sqlite3.h>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
@@ -395,9 +398,67 @@ TEST_F(SweepCli, FailedRunIsRecordedTheOthersCompleteAndExitIsThree) {
     std::size_t errors = 0;
     for (const auto& e : fs::directory_iterator(out + "/runs")) errors += fs::exists(e.path() / "error.txt");
     EXPECT_EQ(errors, 1u);
-    // A rerun retries only the failed run.
+    // A rerun with the same build does not run the failed run again (it would fail the same
+    // way) but still reports it and exits 3; --retry-failed runs it again.
     const auto again = cli("sweep " + sweep.string() + " --out " + out);
     EXPECT_EQ(again.status, 3);
-    EXPECT_EQ(parse_report(again.out)[1], 1) << again.out;
-    EXPECT_EQ(parse_report(again.out)[4], 1) << again.out;
+    EXPECT_EQ(parse_report(again.out), (std::array<int, 5>{2, 1, 0, 0, 0})) << again.out;
+    EXPECT_NE(again.out.find("1 runs not rerun: this build failed them before"), std::string::npos)
+        << again.out;
+    EXPECT_NE(again.err.find("--retry-failed"), std::string::npos) << again.err;
+    EXPECT_NE(again.err.find("failed before with this build"), std::string::npos) << again.err;
+    const auto retried = cli("sweep " + sweep.string() + " --out " + out + " --retry-failed");
+    EXPECT_EQ(retried.status, 3);
+    EXPECT_EQ(parse_report(retried.out), (std::array<int, 5>{2, 1, 0, 0, 1})) << retried.out;
+    EXPECT_EQ(retried.out.find("not rerun"), std::string::npos) << retried.out;
+}
+
+TEST_F(SweepCli, FailuresOfAnotherBuildAreRetriedAndAnOldStoreGainsTheBuildColumn) {
+    const auto sweep = write("fail.toml", "base = \"bed.toml\"\nengines = [\"ed\"]\n[vary]\n"
+                                          "\"ed.max_events_per_bead_per_cycle\" = [1.0]\n");
+    const std::string out = p("out");
+    ASSERT_EQ(cli("sweep " + sweep.string() + " --out " + out).status, 3);
+    // What a store of an earlier program holds: a failures table without the build column.
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((out + "/sweep.sqlite").c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "ALTER TABLE failures DROP COLUMN build", nullptr, nullptr, nullptr),
+              SQLITE_OK)
+        << sqlite3_errmsg(db);
+    sqlite3_close(db);
+    {
+        const ResultsStore old(out + "/sweep.sqlite", ResultsStore::Mode::read_only);
+        const auto f = old.failures();
+        ASSERT_EQ(f.size(), 1u);
+        EXPECT_EQ(f.begin()->second.build, "");
+        EXPECT_EQ(f.begin()->second.kind, "simulation");
+    }
+    // A failure whose build is unknown is not this build's: it runs again (and fails again),
+    // and the store has the column back with this build's identity.
+    const auto r = cli("sweep " + sweep.string() + " --out " + out);
+    EXPECT_EQ(r.status, 3);
+    EXPECT_EQ(parse_report(r.out), (std::array<int, 5>{1, 0, 0, 0, 1})) << r.out;
+    const ResultsStore s(out + "/sweep.sqlite", ResultsStore::Mode::read_only);
+    const auto f = s.failures();
+    ASSERT_EQ(f.size(), 1u);
+    EXPECT_EQ(nlohmann::json::parse(f.begin()->second.build), checkpoint_build_identity());
+}
+
+TEST_F(SweepCli, WithoutAStoreTheRunDirectoryRecordsTheFailureAndItIsNotRerun) {
+    const auto sweep = write("fail.toml", "base = \"bed.toml\"\nengines = [\"ed\"]\n[vary]\n"
+                                          "\"ed.max_events_per_bead_per_cycle\" = [1.0, 0.0]\n");
+    const std::string out = p("out");
+    EXPECT_EQ(cli("sweep " + sweep.string() + " --out " + out + " --no-store").status, 3);
+    fs::path failed_dir;
+    for (const auto& e : fs::directory_iterator(out + "/runs"))
+        if (fs::exists(e.path() / "error.json")) failed_dir = e.path();
+    ASSERT_FALSE(failed_dir.empty());
+    const auto again = cli("sweep " + sweep.string() + " --out " + out + " --no-store");
+    EXPECT_EQ(again.status, 3);
+    EXPECT_EQ(parse_report(again.out), (std::array<int, 5>{2, 1, 0, 0, 0})) << again.out;
+    // Another build's record (here: an edited one) is not trusted: the run is retried.
+    write_file_atomic((failed_dir / "error.json").string(),
+                      R"({"kind": "simulation", "message": "x", "build": "another build"})");
+    const auto other = cli("sweep " + sweep.string() + " --out " + out + " --no-store");
+    EXPECT_EQ(other.status, 3);
+    EXPECT_EQ(parse_report(other.out), (std::array<int, 5>{2, 1, 0, 0, 1})) << other.out;
 }

@@ -212,5 +212,12 @@ TEST(Slurm, TaskCountAndScript) {
     EXPECT_NE(s.find("'/opt/vb/bin/vibrobed' sweep '/home/u/my sweep.toml' --shard "
                      "\"${SLURM_ARRAY_TASK_ID}/3\" --out '/scratch/u/out' --no-store"),
               std::string::npos);
+    // The tasks skip the runs this build failed before unless the script says otherwise.
+    EXPECT_NE(s.find("--quiet &\n"), std::string::npos);
+    const std::string retry = slurm_script({.executable = "/opt/vb/bin/vibrobed",
+                                            .sweep_file = "/s.toml",
+                                            .out_dir = "/out",
+                                            .retry_failed = true});
+    EXPECT_NE(retry.find("--quiet --retry-failed &\n"), std::string::npos) << retry;
     EXPECT_EQ(shell_quote("it's"), "'it'\\''s'");
 }

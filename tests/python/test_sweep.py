@@ -111,3 +111,18 @@ def test_dataframe_only_with_pandas(tmp_path):
             vibrobed.load_sweep(tmp_path / "sw", as_dataframe=True)
     else:
         assert len(vibrobed.load_sweep(tmp_path / "sw", as_dataframe=True)) == 4
+
+
+def test_a_failed_run_is_not_rerun_unless_asked(tmp_path):
+    # ED with an event-rate ceiling of 1 per bead per cycle stops with a SimulationError.
+    spec = {"base": vibrobed.Scenario.from_toml(SMALL_BED), "engines": ["ed"],
+            "vary": {"ed.max_events_per_bead_per_cycle": [1.0]}}
+    first = vibrobed.sweep(spec, out=tmp_path / "sw", progress=False)
+    assert first["failed"] == 1 and first["failed_before"] == 0
+    assert first["failure_kinds"] == ["simulation"]
+    again = vibrobed.sweep(spec, out=tmp_path / "sw", progress=False)
+    assert again["ran"] == 0 and again["failed"] == 0 and again["failed_before"] == 1
+    assert again["failure_kinds"] == ["simulation"]
+    assert "failed before with this build" in again["failures"][0]
+    retried = vibrobed.sweep(spec, out=tmp_path / "sw", progress=False, retry_failed=True)
+    assert retried["failed"] == 1 and retried["failed_before"] == 0

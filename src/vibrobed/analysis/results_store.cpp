@@ -55,9 +55,15 @@ CREATE TABLE IF NOT EXISTS failures (
   params_json TEXT NOT NULL,
   kind TEXT NOT NULL,
   message TEXT NOT NULL,
-  failed_at TEXT NOT NULL
+  failed_at TEXT NOT NULL,
+  build TEXT NOT NULL DEFAULT ''
 );
 )SQL";
+
+/// The failures table's build column, added to a store created before it existed (old
+/// programs ignore it; their rows get '' and are never taken for this build's).
+constexpr const char* add_failure_build_column_sql =
+    "ALTER TABLE failures ADD COLUMN build TEXT NOT NULL DEFAULT ''";
 
 /// A prepared statement, finalized on scope exit.
 class Statement {
@@ -143,6 +149,8 @@ ResultsStore::ResultsStore(const std::string& path, Mode mode) : path_(path) {
                     exec("PRAGMA synchronous=FULL");
                     exec("BEGIN IMMEDIATE");
                     exec(schema_sql);
+                    // Stores made before failures recorded the build that failed them.
+                    if (!has_failure_build_column()) exec(add_failure_build_column_sql);
                     exec(fmt::format("INSERT OR IGNORE INTO meta(key, value) VALUES "
                                      "('schema_version', '{}'), ('created_at', "
                                      "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
@@ -246,15 +254,31 @@ bool ResultsStore::insert(const RunRecord& r, std::string_view source) {
 
 void ResultsStore::record_failure(const std::string& run_id, const std::string& engine,
                                   const std::string& params_json, const std::string& kind,
-                                  const std::string& message) {
+                                  const std::string& message, const std::string& build) {
     Statement s(db_, "INSERT OR REPLACE INTO failures (run_id, engine, params_json, kind, message, "
-                     "failed_at) VALUES (?1, ?2, ?3, ?4, ?5, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))");
+                     "failed_at, build) VALUES (?1, ?2, ?3, ?4, ?5, "
+                     "strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?6)");
     s.bind(1, run_id);
     s.bind(2, engine);
     s.bind(3, params_json);
     s.bind(4, kind);
     s.bind(5, message);
+    s.bind(6, build);
     s.step();
+}
+
+bool ResultsStore::has_failure_build_column() const {
+    Statement s(db_, "SELECT count(*) FROM pragma_table_info('failures') WHERE name = 'build'");
+    return s.step() == SQLITE_ROW && s.text(0) != "0";
+}
+
+std::map<std::string, RunFailure> ResultsStore::failures() const {
+    std::map<std::string, RunFailure> out;
+    const bool with_build = has_failure_build_column();
+    Statement s(db_, with_build ? "SELECT run_id, kind, message, build FROM failures"
+                                : "SELECT run_id, kind, message, '' FROM failures");
+    while (s.step() == SQLITE_ROW) out[s.text(0)] = RunFailure{s.text(1), s.text(2), s.text(3)};
+    return out;
 }
 
 std::optional<RunRecord> ResultsStore::get(const std::string& run_id) const {

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -51,9 +52,14 @@ class ResultsStore {
     bool insert(const RunRecord& record, std::string_view source);
 
     /// Records (replacing) a failed run in the failures table; a later success clears it.
+    /// build: the identity of the build that ran it (failure_build_identity()).
     void record_failure(const std::string& run_id, const std::string& engine,
                         const std::string& params_json, const std::string& kind,
-                        const std::string& message);
+                        const std::string& message, const std::string& build);
+
+    /// The failures table, by run id (build "" for rows a program recorded before the
+    /// table had the column).
+    [[nodiscard]] std::map<std::string, RunFailure> failures() const;
 
     /// One stored run (nullopt if absent).
     [[nodiscard]] std::optional<RunRecord> get(const std::string& run_id) const;
@@ -70,6 +76,7 @@ class ResultsStore {
 
   private:
     void exec(const char* sql) const;
+    [[nodiscard]] bool has_failure_build_column() const;
     std::string path_;
     sqlite3* db_ = nullptr;
 };

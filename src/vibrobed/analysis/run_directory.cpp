@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 namespace vibrobed {
@@ -58,6 +59,7 @@ void write_run_directory(const std::string& out_dir, const RunRecord& r) {
     const fs::path dir = run_directory_path(out_dir, r.run_id);
     create_directories_durably(dir.string());
     fs::remove(dir / "error.txt");
+    fs::remove(dir / "error.json");
     write_file_atomic((dir / "profile.csv").string(), r.profile_csv);
     if (!r.timeseries_csv.empty())
         write_file_atomic((dir / "timeseries.csv").string(), r.timeseries_csv);
@@ -110,10 +112,24 @@ std::optional<RunRecord> read_run_directory(const std::string& run_dir) {
 }
 
 void write_run_error(const std::string& out_dir, const std::string& run_id,
-                     const std::string& message) {
+                     const RunFailure& f) {
     const fs::path dir = run_directory_path(out_dir, run_id);
     create_directories_durably(dir.string());
-    write_file_atomic((dir / "error.txt").string(), message + "\n");
+    write_file_atomic((dir / "error.txt").string(), f.kind + ": " + f.message + "\n");
+    const nlohmann::json j = {{"kind", f.kind}, {"message", f.message}, {"build", f.build}};
+    write_file_atomic((dir / "error.json").string(), j.dump(2) + "\n");
+}
+
+std::optional<RunFailure> read_run_error(const std::string& out_dir, const std::string& run_id) {
+    std::ifstream in(fs::path(run_directory_path(out_dir, run_id)) / "error.json");
+    if (!in) return std::nullopt;
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_object() || !j.contains("kind") || !j["kind"].is_string() ||
+        !j.contains("message") || !j["message"].is_string() || !j.contains("build") ||
+        !j["build"].is_string())
+        return std::nullopt;
+    return RunFailure{j["kind"].get<std::string>(), j["message"].get<std::string>(),
+                      j["build"].get<std::string>()};
 }
 
 } // namespace vibrobed

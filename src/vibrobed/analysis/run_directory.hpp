@@ -22,8 +22,13 @@ void write_run_directory(const std::string& out_dir, const RunRecord& record);
 /// not match the hash of its statepoint).
 std::optional<RunRecord> read_run_directory(const std::string& run_dir);
 
-/// Writes DIR/runs/<run_id>/error.txt for a run that failed (never read back as a result).
+/// Writes DIR/runs/<run_id>/error.txt ("kind: message", for people) and error.json (the
+/// same with the build, which a later sweep reads to skip a run this build failed).
 void write_run_error(const std::string& out_dir, const std::string& run_id,
-                     const std::string& message);
+                     const RunFailure& failure);
+
+/// The failure recorded in DIR/runs/<run_id>/error.json; nullopt if there is none or it
+/// cannot be read (then the run is simply run again).
+std::optional<RunFailure> read_run_error(const std::string& out_dir, const std::string& run_id);
 
 } // namespace vibrobed

@@ -40,4 +40,12 @@ struct RunRecord {
 /// The current UTC time as ISO 8601 with milliseconds.
 std::string utc_now_iso8601();
 
+/// How a run failed: kind "simulation" (a physics breakdown) or "input" (an InputError
+/// from the engine), the message, and the identity of the build that ran it.
+struct RunFailure {
+    std::string kind;
+    std::string message;
+    std::string build;
+};
+
 } // namespace vibrobed

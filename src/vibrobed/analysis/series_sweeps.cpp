@@ -45,6 +45,7 @@ SeriesSweepResult run_series_sweeps(const std::vector<SeriesSweep>& series,
     so.out_dir = o.out_dir;
     so.jobs = o.jobs;
     so.cancel = o.cancel;
+    so.retry_failed = o.retry_failed;
     const std::size_t total = plan.size();
     const auto report = run_sweep(plan, so, [&](const SweepProgress& p) {
         if (progress) progress(total - p.to_run + p.finished + p.failed, total);

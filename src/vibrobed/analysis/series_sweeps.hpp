@@ -36,6 +36,8 @@ struct SeriesSweepOptions {
     std::size_t jobs = 0;
     /// When requested, the runs in flight checkpoint and run_series_sweeps throws Cancelled.
     const CancelToken* cancel = nullptr;
+    /// Rerun the runs this build failed before (SweepOptions::retry_failed).
+    bool retry_failed = false;
 };
 
 struct SeriesSweepResult {

@@ -53,10 +53,13 @@ std::string slurm_script(const SlurmOptions& o) {
     s += "# limit, from --signal) makes every run in flight save DIR/runs/<run_id>/checkpoint and\n";
     s += "# the sweep exit with 128 + the signal number; the requeued task runs this script\n";
     s += "# again, which skips the finished runs and resumes the others from their checkpoints.\n";
+    s += "# Runs this build failed before (DIR/runs/<run_id>/error.json) are not rerun unless\n";
+    s += "# --retry-failed is given (vibrobed sweep slurm --retry-failed writes it here).\n";
     s += fmt::format("{} sweep {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{}\" --out {} --no-store "
-                     "--jobs \"${{SLURM_CPUS_PER_TASK:-{}}}\" --quiet &\n",
+                     "--jobs \"${{SLURM_CPUS_PER_TASK:-{}}}\" --quiet{} &\n",
                      shell_quote(o.executable), shell_quote(o.sweep_file), n,
-                     shell_quote(o.out_dir), o.cpus_per_task);
+                     shell_quote(o.out_dir), o.cpus_per_task,
+                     o.retry_failed ? " --retry-failed" : "");
     s += "pid=$!\n";
     s += "trap 'kill -USR1 \"$pid\" 2>/dev/null' USR1\n";
     s += "trap 'kill -TERM \"$pid\" 2>/dev/null' TERM\n";

@@ -18,6 +18,8 @@ struct SlurmOptions {
     std::size_t cpus_per_task = 1;
     /// Extra "#SBATCH ..." lines, e.g. "--time=02:00:00", "--partition=short".
     std::vector<std::string> sbatch_options;
+    /// The tasks rerun the runs this build failed before (sweep --retry-failed).
+    bool retry_failed = false;
 };
 
 /// Number of array tasks: tasks if given (> 0), else ceil(runs / runs_per_task); at most

@@ -164,9 +164,23 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
     prepare_sweep_directory(o.out_dir);
     std::unique_ptr<ResultsStore> store;
     std::vector<const PlannedRun*> todo;
+    // vibrobed's engines are deterministic: a run this build failed fails again the same
+    // way, so it is skipped (and reported as failed) unless retry_failed. LAMMPS runs
+    // depend on another program and its installation, and are always retried.
+    const std::string build = checkpoint_build_identity().dump();
+    auto failed_here = [&](const PlannedRun& p, const std::optional<RunFailure>& f) {
+        if (o.retry_failed || !f || f->build != build || p.config.engine == EngineKind::lammps)
+            return false;
+        ++rep.failed_before;
+        rep.failures.push_back(p.run_id + ": " + f->message +
+                               " (failed before with this build; not rerun)");
+        rep.failure_kinds.push_back(f->kind);
+        return true;
+    };
     if (o.use_store) {
         store = std::make_unique<ResultsStore>(store_file);
         const auto stored = store->run_ids();
+        const auto failed = store->failures();
         for (const auto& p : plan) {
             if (stored.count(p.run_id)) {
                 ++rep.already_done;
@@ -178,12 +192,15 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
                 ++rep.recovered;
                 continue;
             }
+            const auto f = failed.find(p.run_id);
+            if (failed_here(p, f == failed.end() ? std::nullopt : std::optional(f->second)))
+                continue;
             todo.push_back(&p);
         }
     } else {
         for (const auto& p : plan) {
             if (finished_directory(o.out_dir, p.run_id)) ++rep.already_done;
-            else todo.push_back(&p);
+            else if (!failed_here(p, read_run_error(o.out_dir, p.run_id))) todo.push_back(&p);
         }
     }
 
@@ -300,10 +317,10 @@ SweepReport run_sweep(const std::vector<PlannedRun>& plan, const SweepOptions& o
             }
             const std::lock_guard lock(mutex);
             try {
-                write_run_error(o.out_dir, p.run_id, kind + ": " + message);
+                write_run_error(o.out_dir, p.run_id, RunFailure{kind, message, build});
                 if (store)
                     store->record_failure(p.run_id, engine_name(p.config.engine),
-                                          p.point.params.dump(), kind, message);
+                                          p.point.params.dump(), kind, message, build);
             } catch (const std::exception&) {
                 if (!fatal) fatal = std::current_exception();
                 next = todo.size();

@@ -34,6 +34,12 @@ struct SweepOptions {
     /// checkpoint that is corrupt or from another build or CPU is ignored: that run starts
     /// afresh). Not owned; may be null.
     const CancelToken* cancel = nullptr;
+    /// Run again the runs that this build has failed before (recorded in the store's
+    /// failures table, or DIR/runs/<run_id>/error.json without a store). By default they
+    /// are skipped and reported as failed: vibrobed's engines are deterministic, so such a
+    /// run fails again the same way. Failures recorded by another build (version, compiler,
+    /// flags, CPU) and failed LAMMPS runs are always retried.
+    bool retry_failed = false;
 };
 
 /// Counts for the progress display, after every finished or failed run.
@@ -58,13 +64,16 @@ struct SweepReport {
     /// Of the runs that ran: continued from the checkpoint of an interrupted invocation.
     std::size_t resumed = 0;
     std::size_t failed = 0;
+    /// Runs skipped because this build failed them before (SweepOptions::retry_failed).
+    /// They are listed in failures too, before the runs that failed in this invocation.
+    std::size_t failed_before = 0;
     /// Runs another process held a claim on (it runs them) or finished meanwhile: left to
     /// it (rerun the sweep to pick up any it did not finish).
     std::size_t elsewhere = 0;
     /// Workers used, and why fewer than asked if so ("" otherwise).
     std::size_t jobs = 0;
     std::string jobs_note;
-    /// "run_id: message" of each failed run.
+    /// "run_id: message" of each failed run (this invocation's, and failed_before's).
     std::vector<std::string> failures;
     /// Its kind, in the same order: "simulation" (a SimulationError, a physics breakdown)
     /// or "input" (an InputError from the engine).

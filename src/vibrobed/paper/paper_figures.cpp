@@ -119,7 +119,7 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
                                    const std::function<void(std::size_t, std::size_t)>& progress) {
     std::vector<SeriesSweep> sweeps;
     for (const auto& s : list) sweeps.push_back({s.id, s.label, "", base_document(s, cyc), s.vary, s.zip});
-    auto r = run_series_sweeps(sweeps, {o.out_dir, o.jobs, o.cancel}, progress);
+    auto r = run_series_sweeps(sweeps, {o.out_dir, o.jobs, o.cancel, o.retry_failed}, progress);
     result.failures = std::move(r.failures);
     result.unexpected_failures = r.unexpected_failures;
     std::vector<SeriesRuns> out;

@@ -22,6 +22,9 @@ struct PaperOptions {
     /// When requested, every run in flight checkpoints and the figure stops with Cancelled
     /// (rerunning resumes them). Not owned; may be null.
     const CancelToken* cancel = nullptr;
+    /// Rerun the runs this build failed before (by default they are reported as failed
+    /// and not rerun: SweepOptions::retry_failed).
+    bool retry_failed = false;
 };
 
 struct PaperResult {

@@ -195,7 +195,7 @@ std::vector<SeriesRuns> run_series(const std::vector<Series>& list, Cycles cyc,
     std::vector<SeriesSweep> sweeps;
     for (const auto& s : list)
         sweeps.push_back({s.id, s.label, " of vibrobed study 3d", base_document(s, cyc), {axis_of(s)}, false});
-    auto r = run_series_sweeps(sweeps, {o.out_dir, o.jobs, o.cancel}, progress);
+    auto r = run_series_sweeps(sweeps, {o.out_dir, o.jobs, o.cancel, o.retry_failed}, progress);
     result.failures = std::move(r.failures);
     result.unexpected_failures = r.unexpected_failures;
     std::vector<SeriesRuns> out;

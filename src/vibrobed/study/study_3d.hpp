@@ -25,6 +25,9 @@ struct StudyOptions {
     /// When requested, every run in flight checkpoints and the study stops with Cancelled
     /// (rerunning resumes them). Not owned; may be null.
     const CancelToken* cancel = nullptr;
+    /// Rerun the runs this build failed before (by default they are reported as failed
+    /// and not rerun: SweepOptions::retry_failed).
+    bool retry_failed = false;
 };
 
 struct StudyResult {
