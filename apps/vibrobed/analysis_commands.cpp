@@ -138,10 +138,10 @@ int cmd_sweep(const SweepArgs& a, const CancelToken* cancel) {
               << '\n';
     if (r.failed || r.failed_before) {
         for (const auto& f : r.failures) std::cerr << "failed: " << f << '\n';
-        throw SimulationError(fmt::format("{} of {} runs failed (first: {}); {}",
+        throw SimulationError(fmt::format("{} of {} runs failed (first: {}); rerun with "
+                                          "--retry-failed to retry them",
                                           r.failed + r.failed_before, r.planned,
-                                          r.failures.front(),
-                                          "rerun with --retry-failed to retry them"));
+                                          r.failures.front()));
     }
     return 0;
 }
