@@ -86,7 +86,8 @@ def sweep(spec, jobs=0, out=None, progress=True, retry_failed=False):
 
     Returns a dict: out, planned, already_done, recovered (complete run directories
     committed before running), ran, resumed (of those, continued from a checkpoint), failed,
-    failed_before (not rerun: this build failed them before), elsewhere (runs another process holds or finished meanwhile: left to it), jobs (workers
+    failed_before (not rerun: this build failed them before), elsewhere (runs another
+    process holds or finished meanwhile: left to it), jobs (workers
     used), failures (run id: message, for runs that broke down; the others are stored) and
     failure_kinds ("simulation" or "input", in the same order). Read the results with
     ``load_sweep(out)`` and fit them with ``fit(out)``. Ctrl-C stops the runs in progress

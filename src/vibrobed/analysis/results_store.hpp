@@ -52,7 +52,8 @@ class ResultsStore {
     bool insert(const RunRecord& record, std::string_view source);
 
     /// Records (replacing) a failed run in the failures table; a later success clears it.
-    /// build: the identity of the build that ran it (failure_build_identity()).
+    /// build: the identity of the build that ran it (checkpoint_build_identity() as JSON
+    /// text).
     void record_failure(const std::string& run_id, const std::string& engine,
                         const std::string& params_json, const std::string& kind,
                         const std::string& message, const std::string& build);
