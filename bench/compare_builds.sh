@@ -12,7 +12,7 @@
 # build (e.g. --set contact.friction=0.5, --set engine=ed). Example, the build before a change
 # against the build after it:
 #   git worktree add /tmp/before <commit> && cmake -S /tmp/before -B /tmp/before/build \
-#     -DCMAKE_BUILD_TYPE=Release && cmake --build /tmp/before/build --target vibrobed
+#     -DCMAKE_BUILD_TYPE=Release && cmake --build /tmp/before/build --target vibrobed_cli
 #   bench/compare_builds.sh /tmp/before/build/apps/vibrobed/vibrobed build/apps/vibrobed/vibrobed
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)

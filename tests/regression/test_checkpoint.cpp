@@ -538,11 +538,11 @@ TEST_F(Checkpoint, InconsistentEdStatesBehindAValidChecksumAreRefused) {
         {"spin", [](P& p) { p.engine.spin.pop_back(); }},
         {"head", [](P& p) { p.engine.head.front() = 1 << 30; }},
         {"links", [](P& p) { p.engine.beads[0].next = 1 << 30; }},
-        {"cell", [](P& p) { p.engine.cell_of[0] = -7; }},
+        {"cell", [](P& p) { p.engine.aux[0].cell_of = -7; }},
         {"original", [](P& p) { p.engine.original[0] = p.engine.original[1]; }},
         {"event", [](P& p) {
-             p.engine.inter[0].kind = ed::EventKind::Pair;
-             p.engine.inter[0].j = 1 << 30;
+             p.engine.events[0].inter.kind = ed::EventKind::Pair;
+             p.engine.events[0].inter.j = 1 << 30;
          }},
     }, "ED state: ");
 }

@@ -291,19 +291,18 @@ template <int Dim> void EdEngine<Dim>::load_beads(const ParticleState<Dim>& init
     EdState<Dim>& st = state_;
     const std::size_t n = init.size();
     st.beads.resize(n);
-    st.mass = init.mass;
+    st.aux.assign(n, EdBeadAux<Dim>{});
+    for (std::size_t i = 0; i < n; ++i) st.aux[i].mass = init.mass[i];
     st.spin.assign(n, Spin<Dim>{});
     if (init.spin.size() == n) st.spin = init.spin;
-    st.t_last.assign(n, -std::numeric_limits<double>::infinity());
-    st.last_partner.assign(n, -1);
-    st.last_partner_stamp.assign(n, 0);
     double d_sum = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         const double d = init.diameter[i];
         if (!(d > 0.0 && std::isfinite(d)))
             throw InputError(fmt::format("bead {}: diameter = {}: must be > 0 [m]", i, d));
-        if (!(st.mass[i] > 0.0 && std::isfinite(st.mass[i])))
-            throw InputError(fmt::format("bead {}: mass = {}: must be > 0 [kg]", i, st.mass[i]));
+        if (!(st.aux[i].mass > 0.0 && std::isfinite(st.aux[i].mass)))
+            throw InputError(
+                fmt::format("bead {}: mass = {}: must be > 0 [kg]", i, st.aux[i].mass));
         Bead& b = st.beads[i];
         b.pos = init.position[i];
         b.vel = init.velocity[i];
@@ -346,13 +345,12 @@ template <int Dim> void EdEngine<Dim>::load_beads(const ParticleState<Dim>& init
     }
     constexpr int Z = Dim - 1;
     st.head.assign(static_cast<std::size_t>(p.grid.cells()), -1);
-    st.cell_coords.resize(n);
-    st.cell_of.assign(n, -1);
     for (std::size_t i = 0; i < n; ++i) {
         const auto ii = static_cast<std::int32_t>(i);
-        st.cell_coords[i] = p.grid.coords(st.beads[i].pos);
-        cell_insert(ii, p.grid.flat(st.cell_coords[i]));
-        if (p.grid.overflow_top && st.cell_coords[i][Z] == p.grid.count[Z] - 1) ++st.overflow_now;
+        st.aux[i].cell_coords = p.grid.coords(st.beads[i].pos);
+        cell_insert(ii, p.grid.flat(st.aux[i].cell_coords));
+        if (p.grid.overflow_top && st.aux[i].cell_coords[Z] == p.grid.count[Z] - 1)
+            ++st.overflow_now;
     }
     st.overflow_max = st.overflow_now;
 }
@@ -363,7 +361,8 @@ template <int Dim> void EdEngine<Dim>::check_initial_state() const {
     const auto& grid = params_.grid;
     for (std::size_t i = 0; i < st.beads.size(); ++i) {
         params_.domain.for_each_neighbour_cell(
-            st.cell_coords[i], grid.count, [&](const std::array<int, Dim>& nc, const Vec<Dim>& shift) {
+            st.aux[i].cell_coords, grid.count,
+            [&](const std::array<int, Dim>& nc, const Vec<Dim>& shift) {
                 for (std::int32_t j = st.head[grid.flat(nc)]; j != -1; j = st.beads[j].next) {
                     if (static_cast<std::size_t>(j) <= i) continue;
                     const Vec<Dim> dr = st.beads[i].pos - (st.beads[j].pos + shift);
@@ -389,14 +388,8 @@ void EdEngine<Dim>::check_restored(const EdState<Dim>& s, std::size_t n) const {
     };
     sized(s.beads, "beads", n);
     sized(s.spin, "spin", n);
-    sized(s.mass, "mass", n);
-    sized(s.t_last, "t_last", n);
-    sized(s.last_partner, "last_partner", n);
-    sized(s.last_partner_stamp, "last_partner_stamp", n);
-    sized(s.cell_coords, "cell_coords", n);
-    sized(s.cell_of, "cell_of", n);
-    sized(s.inter, "inter", n);
-    sized(s.cross, "cross", n);
+    sized(s.aux, "aux", n);
+    sized(s.events, "events", n);
     sized(s.original, "original", n);
     sized(s.head, "head", cells);
     const auto ni = static_cast<std::int64_t>(n);
@@ -406,18 +399,19 @@ void EdEngine<Dim>::check_restored(const EdState<Dim>& s, std::size_t n) const {
     std::vector<char> seen(n, 0);
     for (std::size_t k = 0; k < n; ++k) {
         const auto& b = s.beads[k];
-        if (!bead_or_none(b.next) || !bead_or_none(b.prev) || !bead_or_none(s.last_partner[k]))
+        if (!bead_or_none(b.next) || !bead_or_none(b.prev) || !bead_or_none(s.aux[k].last_partner))
             fail(fmt::format("bead {} links to a bead out of range", k));
         bool inside = true;
         for (int c = 0; c < Dim; ++c)
-            inside = inside && s.cell_coords[k][c] >= 0 && s.cell_coords[k][c] < p.grid.count[c];
-        if (!inside || s.cell_of[k] != p.grid.flat(s.cell_coords[k]))
+            inside = inside && s.aux[k].cell_coords[c] >= 0 &&
+                     s.aux[k].cell_coords[c] < p.grid.count[c];
+        if (!inside || s.aux[k].cell_of != p.grid.flat(s.aux[k].cell_coords))
             fail(fmt::format("bead {} is in no cell of the grid (cell_of, cell_coords)", k));
         const std::int32_t o = s.original[k];
         if (o < 0 || o >= ni || seen[static_cast<std::size_t>(o)])
             fail("original is not a permutation of the beads");
         seen[static_cast<std::size_t>(o)] = 1;
-        for (const ed::Event* e : {&s.inter[k], &s.cross[k]}) {
+        for (const ed::Event* e : {&s.events[k].inter, &s.events[k].cross}) {
             bool ok = e->kind <= ed::EventKind::None && bead_or_none(e->i);
             if (e->kind == ed::EventKind::Pair) ok = ok && e->j >= 0 && e->j < ni;
             if (e->kind == ed::EventKind::Wall) ok = ok && e->j >= 0 && e->j <= kCylinderFace;
@@ -442,7 +436,9 @@ template <int Dim> void EdEngine<Dim>::reorder(double t) {
     std::vector<std::int32_t> order(n);
     for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<std::int32_t>(k);
     std::stable_sort(order.begin(), order.end(),
-                     [&](std::int32_t a, std::int32_t b) { return st.cell_of[a] < st.cell_of[b]; });
+                     [&](std::int32_t a, std::int32_t b) {
+                         return st.aux[a].cell_of < st.aux[b].cell_of;
+                     });
     std::vector<std::int32_t> new_index(n);
     for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::int32_t>(k);
     auto permute = [&](auto& v) {
@@ -451,21 +447,16 @@ template <int Dim> void EdEngine<Dim>::reorder(double t) {
     };
     permute(st.beads);
     permute(st.spin);
-    permute(st.mass);
-    permute(st.t_last);
-    permute(st.cell_coords);
+    permute(st.aux);
     permute(st.original);
-    permute(st.last_partner);
-    permute(st.last_partner_stamp);
-    for (auto& q : st.last_partner)
-        if (q >= 0) q = new_index[q];
+    for (auto& a : st.aux)
+        if (a.last_partner >= 0) a.last_partner = new_index[a.last_partner];
     std::fill(st.head.begin(), st.head.end(), -1);
     for (std::size_t k = n; k-- > 0;) {
         const auto kk = static_cast<std::int32_t>(k);
-        cell_insert(kk, params_.grid.flat(st.cell_coords[k]));
+        cell_insert(kk, params_.grid.flat(st.aux[k].cell_coords));
     }
-    st.inter.assign(n, Event{});
-    st.cross.assign(n, Event{});
+    st.events.assign(n, ed::BeadEvents{});
     queue_.reset(n);
     for (std::size_t k = 0; k < n; ++k) predict(static_cast<std::int32_t>(k), t);
     st.next_reorder = params_.reorder_interval ? events() + params_.reorder_interval : 0;
@@ -478,14 +469,14 @@ template <int Dim> void EdEngine<Dim>::cell_insert(std::int32_t i, std::int32_t 
     b.next = st.head[cell];
     if (b.next != -1) st.beads[b.next].prev = i;
     st.head[cell] = i;
-    st.cell_of[i] = cell;
+    st.aux[i].cell_of = cell;
 }
 
 template <int Dim> void EdEngine<Dim>::cell_remove(std::int32_t i) {
     EdState<Dim>& st = state_;
     Bead& b = st.beads[i];
     if (b.prev != -1) st.beads[b.prev].next = b.next;
-    else st.head[st.cell_of[i]] = b.next;
+    else st.head[st.aux[i].cell_of] = b.next;
     if (b.next != -1) st.beads[b.next].prev = b.prev;
     b.next = b.prev = -1;
 }
@@ -503,7 +494,7 @@ template <int Dim> Event EdEngine<Dim>::crossing_event(std::int32_t i, double t)
     const double g = params_.g;
     const Bead& b = state_.beads[i];
     const double tau0 = t - b.t;
-    const auto& c = state_.cell_coords[i];
+    const auto& c = state_.aux[i].cell_coords;
     // The earliest exit so far, in locals (an Event updated face by face costs a fifth more).
     double best = never;
     int face = -1;
@@ -598,7 +589,7 @@ template <int Dim>
 void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri,
                                     const Vec<Dim>& vi, int axis, int dir, Event& best) const {
     const auto& p = params_;
-    const auto& c = state_.cell_coords[i];
+    const auto& c = state_.aux[i].cell_coords;
     // The best candidate is kept in locals and written once at the end.
     double best_time = best.time;
     std::int32_t best_j = -1;
@@ -607,9 +598,9 @@ void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri
     // are flat + a precomputed offset list, with no image shift.
     bool interior = true;
     for (int k = 0; k < Dim; ++k) interior = interior && c[k] > 0 && c[k] < p.grid.count[k] - 1;
-    const std::int32_t flat_i = state_.cell_of[i];
+    const std::int32_t flat_i = state_.aux[i].cell_of;
     constexpr Vec<Dim> no_shift{};
-    const LastPartner last{state_.last_partner[i], state_.last_partner_stamp[i]};
+    const LastPartner last{state_.aux[i].last_partner, state_.aux[i].last_partner_stamp};
     if (interior) {
         // The first bead of every neighbour cell is looked up and its cache line requested
         // before any is read, so the memory latencies of the cells overlap instead of
@@ -667,7 +658,7 @@ template <int Dim>
                                         const Vec<Dim>& vi, double horizon, Event& best) const {
     const auto& p = params_;
     const Bead& b = state_.beads[i];
-    const auto& c = state_.cell_coords[i];
+    const auto& c = state_.aux[i].cell_coords;
     constexpr int Z = Dim - 1;
     if constexpr (Dim == 3) {
         if (p.cylinder) {
@@ -721,7 +712,7 @@ template <int Dim>
 
 template <int Dim> void EdEngine<Dim>::schedule(std::int32_t i) {
     queue_.update(static_cast<std::size_t>(i),
-                  std::min(state_.inter[i].time, state_.cross[i].time));
+                  std::min(state_.events[i].inter.time, state_.events[i].cross.time));
 }
 
 template <int Dim> void EdEngine<Dim>::predict(std::int32_t i, double t) {
@@ -729,11 +720,11 @@ template <int Dim> void EdEngine<Dim>::predict(std::int32_t i, double t) {
     const double tau = t - b.t;
     const Vec<Dim> ri = ed::flight_position(b.pos, b.vel, params_.g, tau);
     const Vec<Dim> vi = ed::flight_velocity(b.vel, params_.g, tau);
-    state_.cross[i] = crossing_event(i, t);
+    state_.events[i].cross = crossing_event(i, t);
     Event best;
     pair_candidates(i, t, ri, vi, -1, 0, best);
-    boundary_candidates(i, t, ri, vi, state_.cross[i].time, best);
-    state_.inter[i] = best;
+    boundary_candidates(i, t, ri, vi, state_.events[i].cross.time, best);
+    state_.events[i].inter = best;
     schedule(i);
 }
 
@@ -745,22 +736,22 @@ void EdEngine<Dim>::predict_after_crossing(std::int32_t i, double t, int axis, i
     const double tau = t - b.t;
     const Vec<Dim> ri = ed::flight_position(b.pos, b.vel, params_.g, tau);
     const Vec<Dim> vi = ed::flight_velocity(b.vel, params_.g, tau);
-    state_.cross[i] = crossing_event(i, t);
-    Event best = state_.inter[i];
+    state_.events[i].cross = crossing_event(i, t);
+    Event best = state_.events[i].inter;
     if (best.kind == EventKind::Recheck) best = Event{};
     pair_candidates(i, t, ri, vi, axis, dir, best);
-    boundary_candidates(i, t, ri, vi, state_.cross[i].time, best);
-    state_.inter[i] = best;
+    boundary_candidates(i, t, ri, vi, state_.events[i].cross.time, best);
+    state_.events[i].inter = best;
     schedule(i);
 }
 
 template <int Dim> bool EdEngine<Dim>::tc_elastic(std::int32_t i, double t) const {
-    const double dt = t - state_.t_last[i];
+    const double dt = t - state_.aux[i].t_last;
     return params_.use_tc && dt < params_.t_c && dt >= params_.tc_min_dt;
 }
 
 template <int Dim> bool EdEngine<Dim>::tc_jam(std::int32_t i, double t) const {
-    return params_.use_tc && t - state_.t_last[i] < params_.tc_min_dt;
+    return params_.use_tc && t - state_.aux[i].t_last < params_.tc_min_dt;
 }
 
 template <int Dim>
@@ -792,7 +783,7 @@ template <int Dim> void EdEngine<Dim>::collide_pair(std::int32_t i, std::int32_t
     if (dist > 0.0) {
         const Vec<Dim> nrm = dr * (1.0 / dist);
         const double q = params_.inertia_factor;
-        const double mi = st.mass[i], mj = st.mass[j];
+        const double mi = st.aux[i].mass, mj = st.aux[j].mass;
         collide(rule_for(params_.rules.pair, tc_jam(i, t) || tc_jam(j, t)), elastic, nrm,
                 CollisionBody<Dim>{&bi.vel, &st.spin[i], mi, 1.0 / mi,
                                    1.0 / (q * mi * bi.radius * bi.radius), bi.radius},
@@ -801,12 +792,12 @@ template <int Dim> void EdEngine<Dim>::collide_pair(std::int32_t i, std::int32_t
     }
     ++bi.counter;
     ++bj.counter;
-    st.t_last[i] = t;
-    st.t_last[j] = t;
-    st.last_partner[i] = j;
-    st.last_partner[j] = i;
-    st.last_partner_stamp[i] = bj.counter;
-    st.last_partner_stamp[j] = bi.counter;
+    st.aux[i].t_last = t;
+    st.aux[j].t_last = t;
+    st.aux[i].last_partner = j;
+    st.aux[j].last_partner = i;
+    st.aux[i].last_partner_stamp = bj.counter;
+    st.aux[j].last_partner_stamp = bi.counter;
     ++st.collisions.pair;
     check_finite(i);
     check_finite(j);
@@ -828,7 +819,7 @@ bool EdEngine<Dim>::collide_with_wall(std::int32_t i, const CollisionRule& rule,
     const bool resting = min_separation_speed > 0.0 && rule.restitution * approach < min_separation_speed;
     const bool elastic = !resting && tc_elastic(i, t);
     if (elastic) ++st.counters.tc_firings;
-    const double m = st.mass[i];
+    const double m = st.aux[i].mass;
     Vec<Dim> vw = wall_velocity;
     return collide(rule_for(rule, tc_jam(i, t)), elastic, n,
                    CollisionBody<Dim>{&b.vel, &st.spin[i], m, 1.0 / m,
@@ -882,8 +873,8 @@ template <int Dim> void EdEngine<Dim>::collide_wall(std::int32_t i, int face, do
         collide_with_wall(i, p.rules.wall, n, Vec<Dim>{}, 0.0);
     }
     ++b.counter;
-    st.t_last[i] = t;
-    st.last_partner[i] = -1;
+    st.aux[i].t_last = t;
+    st.aux[i].last_partner = -1;
     ++st.collisions.wall;
     check_finite(i);
 }
@@ -901,8 +892,8 @@ template <int Dim> void EdEngine<Dim>::collide_plate(std::int32_t i, double t) {
     if (collide_with_wall(i, p.rules.wall, unit_z<Dim>(), vw, p.v_rest))
         ++st.counters.resting_bounces;
     ++b.counter;
-    st.t_last[i] = t;
-    st.last_partner[i] = -1;
+    st.aux[i].t_last = t;
+    st.aux[i].last_partner = -1;
     ++st.collisions.plate;
     check_finite(i);
 }
@@ -913,7 +904,7 @@ template <int Dim> void EdEngine<Dim>::cross(std::int32_t i, int face, double t)
     const int k = face / 2;
     const int dir = face % 2 == 1 ? 1 : -1;
     constexpr int Z = Dim - 1;
-    auto& c = st.cell_coords[i];
+    auto& c = st.aux[i].cell_coords;
     const bool was_overflow = grid.overflow_top && c[Z] == grid.count[Z] - 1;
     cell_remove(i);
     c[k] += dir;
@@ -997,12 +988,12 @@ template <int Dim> void EdEngine<Dim>::advance_to(double t) {
             }
         }
         const auto i = static_cast<std::int32_t>(top);
-        if (st.cross[i].time <= st.inter[i].time) {
+        if (st.events[i].cross.time <= st.events[i].inter.time) {
             ++st.counters.cell;
-            cross(i, st.cross[i].j, te);
+            cross(i, st.events[i].cross.j, te);
             continue;
         }
-        const Event ev = st.inter[i];
+        const Event ev = st.events[i].inter;
         switch (ev.kind) {
         case EventKind::Pair:
             if (st.beads[ev.j].counter != ev.stamp_j) {
@@ -1069,8 +1060,8 @@ template <int Dim> Snapshot<Dim> EdEngine<Dim>::snapshot() const {
         s.velocity[o] = ed::flight_velocity(b.vel, p.g, tau);
         s.spin[o] = st.spin[i];
         s.diameter[o] = 2.0 * b.radius;
-        s.mass[o] = st.mass[i];
-        s.inertia[o] = p.inertia_factor * st.mass[i] * b.radius * b.radius;
+        s.mass[o] = st.aux[i].mass;
+        s.inertia[o] = p.inertia_factor * st.aux[i].mass * b.radius * b.radius;
     }
     if (p.moving_plate) {
         s.plate_position = p.scenario.drive.position(st.time);

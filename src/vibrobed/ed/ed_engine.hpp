@@ -35,6 +35,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace vibrobed {
@@ -71,6 +72,32 @@ template <int Dim> struct alignas(Dim == 2 ? 64 : alignof(double)) EdBead {
 };
 
 static_assert(sizeof(EdBead<2>) == 64, "a 2D bead is one cache line");
+
+/// A bead's bookkeeping besides its flight: its cell, its last collision partner, the time
+/// of its last collision and its mass. Every event the bead takes part in reads most of it
+/// (its cell for the prediction, the rest in a collision), so it is kept in one cache line
+/// rather than in six arrays.
+template <int Dim> struct alignas(64) EdBeadAux {
+    std::array<int, Dim> cell_coords{}; ///< coordinates of the bead's cell
+    std::int32_t cell_of = -1;          ///< flat index of the bead's cell
+    /// Last collision partner (-1 after a wall or plate collision) and that partner's
+    /// counter just after their collision.
+    std::int32_t last_partner = -1;
+    std::uint64_t last_partner_stamp = 0;
+    /// Time of the last collision [s] (TC model).
+    double t_last = -std::numeric_limits<double>::infinity();
+    double mass = 0.0; ///< [kg]
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("cell_coords", s.cell_coords);
+        f("cell_of", s.cell_of);
+        f("last_partner", s.last_partner);
+        f("last_partner_stamp", s.last_partner_stamp);
+        f("t_last", s.t_last);
+        f("mass", s.mass);
+    }
+};
+static_assert(sizeof(EdBeadAux<2>) == 64 && sizeof(EdBeadAux<3>) == 64,
+              "a bead's bookkeeping is one cache line");
 
 /// Event counters of the ED engine.
 struct EdCounters {
@@ -134,17 +161,9 @@ template <int Dim> struct EdState {
     double time = 0.0; ///< [s]
     std::vector<EdBead<Dim>> beads;
     std::vector<Spin<Dim>> spin;       ///< angular velocities [1/s]
-    std::vector<double> mass;          ///< [kg]
-    std::vector<double> t_last;        ///< time of each bead's last collision [s] (TC model)
-    /// Each bead's last collision partner (-1 after a wall or plate collision) and that
-    /// partner's counter just after their collision.
-    std::vector<std::int32_t> last_partner;
-    std::vector<std::uint64_t> last_partner_stamp;
-    std::vector<std::array<int, Dim>> cell_coords;
-    std::vector<std::int32_t> cell_of;
+    std::vector<EdBeadAux<Dim>> aux;   ///< cell, last partner, TC time and mass of each bead
     std::vector<std::int32_t> head;    ///< first bead of each cell's list
-    std::vector<ed::Event> inter;      ///< best pair/wall/plate/recheck event per bead
-    std::vector<ed::Event> cross;      ///< next cell crossing per bead
+    std::vector<ed::BeadEvents> events; ///< each bead's two predicted events
     std::vector<std::int32_t> original;
     std::uint64_t next_reorder = 0;    ///< event count of the next reorder (0 = never)
     CollisionCounts collisions;
@@ -157,21 +176,15 @@ template <int Dim> struct EdState {
 
     /// Every field, in order, as f(name, field): what a checkpoint saves and restores
     /// (io/checkpoint.hpp). A field added above must be added here. The event queue's tree
-    /// is not a field: it is a function of the events inter and cross alone (ties go to the
+    /// is not a field: it is a function of the events alone (ties go to the
     /// smaller index), rebuilt exactly on restore.
     template <class Self, class F> static void fields(Self& s, F&& f) {
         f("time", s.time);
         f("beads", s.beads);
         f("spin", s.spin);
-        f("mass", s.mass);
-        f("t_last", s.t_last);
-        f("last_partner", s.last_partner);
-        f("last_partner_stamp", s.last_partner_stamp);
-        f("cell_coords", s.cell_coords);
-        f("cell_of", s.cell_of);
+        f("aux", s.aux);
         f("head", s.head);
-        f("inter", s.inter);
-        f("cross", s.cross);
+        f("events", s.events);
         f("original", s.original);
         f("next_reorder", s.next_reorder);
         f("collisions", s.collisions);

@@ -69,6 +69,19 @@ struct alignas(32) Event {
     }
 };
 
+/// A bead's two predicted events: its best interaction (pair, wall, lid, plate or Recheck)
+/// and its next cell crossing; its queue entry is the earlier of the two. Both are read
+/// for every event the bead takes part in, so they share one 64-byte cache line.
+struct alignas(64) BeadEvents {
+    Event inter; ///< best pair/wall/plate/recheck event
+    Event cross; ///< next cell crossing (kind Cell, j = face)
+    template <class Self, class F> static void fields(Self& s, F&& f) {
+        f("inter", s.inter);
+        f("cross", s.cross);
+    }
+};
+static_assert(sizeof(BeadEvents) == 64, "a bead's events are one cache line");
+
 /// Indexed min-priority queue of one time [s] per bead (a 4-ary tournament tree).
 class EventQueue {
   public:

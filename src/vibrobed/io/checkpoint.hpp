@@ -39,7 +39,9 @@ namespace vibrobed {
 /// 2: MdState's beads in cell order (order) and its neighbour list in compressed rows with
 /// periodic images (pair_start, pair_partner, pair_image); optional per-cycle collisions and
 /// overlaps.
-inline constexpr std::uint32_t checkpoint_format_version = 2;
+/// 3: EdState's per-bead bookkeeping in one record per bead (aux: cell, last partner, TC time,
+/// mass) and its two events per bead in one record (events: inter, cross).
+inline constexpr std::uint32_t checkpoint_format_version = 3;
 
 namespace checkpoint {
 
