@@ -322,7 +322,7 @@ template <int Dim> class EdEngine {
 
     EdParams<Dim> params_;
     EdState<Dim> state_;
-    ed::EventQueue queue_; ///< index over state_.inter/cross (rebuilt on restore)
+    ed::EventQueue queue_; ///< index over state_.events (rebuilt on restore)
     const CancelToken* cancel_ = nullptr;
 };
 
