@@ -118,17 +118,31 @@ class EventQueue {
 
     /// Sets bead i's time [s] and restores the tree above its leaf: O(log4 N), stopping
     /// early once a node's winner is unchanged and is not bead i.
+    ///
+    /// Going up, w is the new winner of the node just left. At a node whose winner was
+    /// bead i, the winner is recomputed from the four children, unless w is bead i with a
+    /// time no later than before (then it still wins). At a node won by another bead,
+    /// only that winner and w compete (its other children are unchanged and lost to it
+    /// before), so no sibling is read; if w loses, nothing above changes. The tree is
+    /// the same, node for node, as if every node on the path were recomputed.
     void update(std::size_t i, double t) {
         VIBROBED_ASSERT(i < n_, "event queue index out of range");
         const auto idx = static_cast<std::uint32_t>(i);
         std::size_t p = first_leaf_ + i;
-        node(p).time = t;
+        Node w{t, idx};
+        node(p) = w;
         while (p > 0) {
             p = (p - 1) >> 2;
-            const Node w = winner(p);
-            const Node old = node(p);
-            node(p) = w;
-            if (w.index == old.index && w.index != idx) break;
+            Node& cur = node(p);
+            if (cur.index == idx) {
+                if (w.index == idx && !(cur.time < w.time)) cur.time = w.time;
+                else cur = winner(p);
+            } else if (w.time < cur.time || (w.time == cur.time && w.index < cur.index)) {
+                cur = w;
+            } else {
+                break;
+            }
+            w = cur;
         }
     }
 
