@@ -5,6 +5,7 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/ed/cylinder.hpp"
 #include "vibrobed/ed/kinematics.hpp"
+#include "vibrobed/ed/pair_batch.hpp"
 #include "vibrobed/ed/plate_root.hpp"
 
 #include <algorithm>
@@ -14,6 +15,10 @@
 #include <stdexcept>
 #include <tuple>
 #include <type_traits>
+
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#endif
 
 namespace vibrobed {
 
@@ -504,6 +509,48 @@ template <int Dim> Event EdEngine<Dim>::crossing_event(std::int32_t i, double t)
             face = f;
         }
     };
+#if defined(__AVX2__) && defined(__FMA__)
+    if (g == 0.0) {
+        // Without gravity every axis is uniform motion: the Dim exit times at once, without
+        // the branches on the random signs of the velocity (the same arithmetic as
+        // linear_exit_time below, bit for bit: x = fma(v, tau, x0), (level - x) / v; with
+        // g = 0 the flight height z + vz tau - 0 is that expression too).
+        auto lanes = [](auto f) {
+            return _mm256_set_pd(0.0, Dim > 2 ? f(2) : 0.0, Dim > 1 ? f(1) : 0.0, f(0));
+        };
+        const __m256d v = lanes([&](int k) { return b.vel[k]; });
+        const __m256d x = _mm256_fmadd_pd(v, _mm256_set1_pd(tau0),
+                                          lanes([&](int k) { return b.pos[k]; }));
+        const __m256d lo = lanes([&](int k) { return grid.lower_face(k, c[k]); });
+        const __m256d hi = lanes([&](int k) { return grid.upper_face(k, c[k]); });
+        const __m256d zero = _mm256_setzero_pd();
+        const __m256d inf = _mm256_set1_pd(ed::never);
+        const __m256d up = _mm256_cmp_pd(v, zero, _CMP_GT_OQ);
+        const __m256d down = _mm256_cmp_pd(v, zero, _CMP_LT_OQ);
+        const __m256d tm = _mm256_div_pd(_mm256_sub_pd(_mm256_blendv_pd(lo, hi, up), x), v);
+        const __m256d ahead = _mm256_blendv_pd(_mm256_cmp_pd(lo, x, _CMP_LT_OQ),
+                                               _mm256_cmp_pd(hi, x, _CMP_GT_OQ), up);
+        __m256d r = _mm256_blendv_pd(inf, _mm256_blendv_pd(zero, tm, ahead),
+                                     _mm256_or_pd(up, down));
+        r = _mm256_blendv_pd(r, inf,
+                             _mm256_castsi256_pd(
+                                 _mm256_set_epi64x(-1, Dim > 2 ? 0 : -1, Dim > 1 ? 0 : -1, 0)));
+        // The earliest axis, ties to the first (as the strict comparisons below).
+        const __m256d sw = _mm256_min_pd(r, _mm256_permute_pd(r, 0b0101));
+        const __m256d mn = _mm256_min_pd(sw, _mm256_permute2f128_pd(sw, sw, 0x01));
+        const double m = _mm256_cvtsd_f64(mn);
+        Event e;
+        if (m < never) {
+            const int k = __builtin_ctz(
+                static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(r, mn, _CMP_EQ_OQ))));
+            e.time = t + m;
+            e.kind = EventKind::Cell;
+            e.i = i;
+            e.j = 2 * k + (b.vel[k] > 0.0 ? 1 : 0);
+        }
+        return e;
+    }
+#endif
     for (int k = 0; k < Dim - 1; ++k) {
         const double x = b.pos[k] + b.vel[k] * tau0;
         const double v = b.vel[k];
@@ -574,7 +621,7 @@ EdEngine<Dim>::scan_cell(std::int32_t i, double t, const Vec<Dim>& ri, const Vec
             const double sigma = r_i + bj.radius;
             const double tp = last_partner && norm2(dr) <= sigma * sigma * (1.0 + 1e-6)
                                   ? ed::never
-                                  : ed::pair_collision_time(dr, dv, sigma);
+                                  : ed::pair_collision_time_within(dr, dv, sigma, best_time - t);
             if (t + tp < best_time) {
                 best_time = t + tp;
                 best_j = j;
@@ -615,8 +662,24 @@ void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri
                 first[m] = head[flat_i + deltas[m]];
                 __builtin_prefetch(bead + std::max(first[m], std::int32_t{0}));
             }
-            for (const std::int32_t f : first)
-                scan_cell<false>(i, t, ri, vi, f, no_shift, last, best_time, best_j, best_stamp);
+            // The candidates in scan order, four at a time (pair_batch.hpp).
+            ed::PairBatch<Dim, Bead> batch(bead, t, ri, vi, bead[i].radius, p.g, best_time);
+            const bool periodic = p.any_periodic;
+            for (const std::int32_t f : first) {
+                for (std::int32_t j = f; j != -1; j = bead[j].next) {
+                    // i's last partner, unchanged since: skipped (or, across a periodic
+                    // axis, skipped only where it still touches), as in scan_cell.
+                    const bool last_partner = j == last.j && bead[j].counter == last.stamp;
+                    if (j == i || (last_partner && !periodic)) continue;
+                    batch.add(j, last_partner);
+                }
+            }
+            batch.finish();
+            if (batch.best_j() >= 0) {
+                best_time = batch.best_time();
+                best_j = batch.best_j();
+                best_stamp = bead[best_j].counter;
+            }
         };
         if (axis < 0) scan_all(p.neighbour_delta);
         else scan_all(p.slab_delta[2 * axis + (dir > 0 ? 1 : 0)]);

@@ -84,13 +84,43 @@ template <int Dim>
     return c / (-b + std::sqrt(disc));
 }
 
+/// pair_collision_time(dr, dv, sigma) when that time may be shorter than `horizon` [s]
+/// (> 0, or +infinity), else +infinity: a candidate that cannot beat the best event so far
+/// is rejected before the square root and the division. tau < h holds exactly when
+/// c < h (-b + sqrt(disc)), i.e. when q = c + h b < h sqrt(disc); the candidate is rejected
+/// only if q, lowered by a margin of 1e-12 (c - h b) that covers every rounding of this
+/// test and of the time itself, still satisfies q > 0 and q^2 > h^2 disc. A rejected time
+/// would then have been at least h (1 + 1e-12) as computed, so t + tau < t + h can never
+/// have held, and the best event found is the same, bit for bit. With h = +infinity q is
+/// -infinity and nothing is rejected (no NaN arises).
+template <int Dim>
+[[nodiscard]] inline double pair_collision_time_within(const Vec<Dim>& dr, const Vec<Dim>& dv,
+                                                       double sigma, double horizon) {
+    const double b = dot(dr, dv);
+    if (b >= 0.0) return never;
+    const double c = norm2(dr) - sigma * sigma;
+    if (c <= 0.0) return 0.0;
+    const double a = norm2(dv);
+    const double disc = a * sigma * sigma - cross_norm2(dr, dv);
+    if (disc <= 0.0) return never;
+    const double hb = horizon * b;
+    const double q = (c + hb) - 1e-12 * (c - hb);
+    if (q > 0.0 && q * q > horizon * horizon * disc) return never;
+    return c / (-b + std::sqrt(disc));
+}
+
 /// Time [s] for uniform motion x(tau) = x + v tau [m] to reach the level `lo` (if v < 0) or
 /// `hi` (if v > 0), lo <= x <= hi; used for side walls (levels r and L - r) and horizontal
 /// cell faces. A position already past the level by round-off gives 0.
+/// Written without branches (the sign of v is random in a gas, so a branch on it is
+/// mispredicted half the time): the division is done for either case and the result
+/// selected, the same value bit for bit as
+///     v > 0: hi > x ? (hi - x) / v : 0;   v < 0: lo < x ? (lo - x) / v : 0;   else never.
 [[nodiscard]] inline double linear_exit_time(double x, double v, double lo, double hi) {
-    if (v > 0.0) return hi > x ? (hi - x) / v : 0.0;
-    if (v < 0.0) return lo < x ? (lo - x) / v : 0.0;
-    return never;
+    const bool up = v > 0.0;
+    const double tm = ((up ? hi : lo) - x) / v;
+    const double r = (up ? hi > x : lo < x) ? tm : 0.0;
+    return (up || v < 0.0) ? r : never;
 }
 
 /// Time [s] for the ballistic height z(tau) = z + vz tau - g tau^2/2 to rise to the level
