@@ -13,7 +13,9 @@
 #include "vibrobed/runner/run_output.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
 
+#include <cerrno>
 #include <cstdlib>
+#include <fcntl.h>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -409,6 +411,21 @@ TEST_F(Checkpoint, ARunDirectoryHeldByAnotherProcessIsRefused) {
     // Released: the run goes ahead.
     EXPECT_NO_THROW((void)run_into_directory(parse_scenario(bed_toml("md", false, 4)), out.string(), {}));
     EXPECT_TRUE(fs::exists(out / "summary.json"));
+}
+
+// The lock both a run directory (DirectoryLock) and a sweep point (RunClaim) take: one open
+// file description holds it, another is told EWOULDBLOCK, and closing releases it.
+TEST_F(Checkpoint, TheExclusiveLockIsHeldByOneDescriptionAtATime) {
+    const std::string path = (dir_ / "lockfile").string();
+    const int a = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    const int b = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+    ASSERT_GE(a, 0);
+    ASSERT_GE(b, 0);
+    EXPECT_EQ(lock_exclusive_nonblocking(a), 0);
+    EXPECT_EQ(lock_exclusive_nonblocking(b), EWOULDBLOCK);
+    ::close(a);
+    EXPECT_EQ(lock_exclusive_nonblocking(b), 0);
+    ::close(b);
 }
 
 // A run stopped by a signal stops after the phase-zero sample of a cycle, which is then

@@ -1,6 +1,7 @@
 #include "vibrobed/analysis/run_claim.hpp"
 
 #include "vibrobed/analysis/run_directory.hpp"
+#include "vibrobed/io/writers.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -8,7 +9,6 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <stdexcept>
-#include <sys/file.h>
 #include <unistd.h>
 
 namespace vibrobed {
@@ -21,8 +21,7 @@ RunClaim::RunClaim(const std::string& out_dir, const std::string& run_id) {
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0)
         throw std::runtime_error(fmt::format("cannot create {} ({})", path, std::strerror(errno)));
-    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-        const int err = errno;
+    if (const int err = lock_exclusive_nonblocking(fd); err != 0) {
         ::close(fd);
         if (err == EWOULDBLOCK) return; // another process runs it
         throw std::runtime_error(fmt::format("cannot lock {} ({})", path, std::strerror(err)));

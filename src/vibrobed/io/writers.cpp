@@ -98,13 +98,17 @@ void remove_created_directories(const std::vector<std::string>& made) {
         if (!fs::remove(d, ec)) return; // not empty (or gone): its parents are not ours alone
 }
 
+int lock_exclusive_nonblocking(int fd) {
+    while (::flock(fd, LOCK_EX | LOCK_NB) != 0)
+        if (errno != EINTR) return errno;
+    return 0;
+}
+
 DirectoryLock::DirectoryLock(const std::string& dir, const std::string& option) {
     fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd_ < 0)
         throw InputError(fmt::format("{} {}: cannot be opened ({})", option, dir, std::strerror(errno)));
-    while (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-        if (errno == EINTR) continue;
-        const int err = errno;
+    if (const int err = lock_exclusive_nonblocking(fd_); err != 0) {
         ::close(fd_);
         fd_ = -1;
         if (err == EWOULDBLOCK)

@@ -21,6 +21,10 @@ std::vector<std::string> prepare_output_directory(const std::string& dir);
 /// each only if empty; stops at the first that is not.
 void remove_created_directories(const std::vector<std::string>& made);
 
+/// flock(fd, LOCK_EX | LOCK_NB), retried while a signal interrupts it: 0 when the lock is
+/// taken, else the errno (EWOULDBLOCK: another open file description holds it).
+int lock_exclusive_nonblocking(int fd);
+
 /// An exclusive claim on a run directory while a run or resume writes into it (flock on the
 /// directory itself, released when the process ends, however it ends). Throws InputError
 /// naming `option` when another process holds it.
