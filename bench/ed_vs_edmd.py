@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """Collision rate of vibrobed's ED engine against l09rin/EDMD on the same disk gas.
 
-The system: N = 10^4 elastic monodisperse hard disks, area fraction 0.5, periodic square,
-no gravity (vibrobed: bench_ed's BM_EdDiskGasN10000; EDMD: Cylinder2D/harddisks.c with a
-random start and Maxwell-Boltzmann velocities). Both rates are collisions per second of
+The system: N = 10^4 elastic monodisperse hard disks (--n: 10^3, 10^5 or 10^6 instead),
+area fraction 0.5, periodic square, no gravity (vibrobed: bench_ed's BM_EdDiskGasN10000 or
+BM_EdDiskGasLargeN/N; EDMD: Cylinder2D/harddisks.c with a random start and
+Maxwell-Boltzmann velocities). Both rates are collisions per second of
 CPU time of the process (user + system), measured after a warm-up, so the comparison is
 not skewed by other jobs on a shared machine; the two programs are run alternately.
 
     bench/ed_vs_edmd.py --peer PATH_TO_EDMD_CHECKOUT [--bench build/bench/bench_ed]
-                        [--reps 3] [--peer-time 150] [--work DIR]
+                        [--n 10000] [--reps 3] [--peer-time T] [--work DIR]
 
 PATH_TO_EDMD_CHECKOUT is a checkout of https://github.com/l09rin/EDMD (or its Cylinder2D
 folder). The peer is compiled into a scratch folder (--work, default a temporary one)
@@ -56,11 +57,11 @@ def cpu_seconds(pid):
     return ticks / os.sysconf("SC_CLK_TCK")
 
 
-def run_peer(exe, work, sim_time, writes, seed):
+def run_peer(exe, work, sim_time, writes, seed, n):
     run = tempfile.mkdtemp(prefix="run-", dir=work)
     with open(os.path.join(run, "in.dat"), "w") as f:
         f.write(
-            "N_particles 10000\n"
+            f"N_particles {n}\n"
             "area_fraction 0.5\n"
             "initial_configuration random\n"
             f"time {sim_time}\n"
@@ -92,9 +93,10 @@ def run_peer(exe, work, sim_time, writes, seed):
     return (c1 - c0) / (t1 - t0)
 
 
-def run_vibrobed(bench):
+def run_vibrobed(bench, n):
+    name = "BM_EdDiskGasN10000" if n == 10000 else f"BM_EdDiskGasLargeN/{n}"
     out = subprocess.run(
-        [bench, "--benchmark_filter=^BM_EdDiskGasN10000/", "--benchmark_format=json"],
+        [bench, f"--benchmark_filter=^{name}/", "--benchmark_format=json"],
         check=True,
         capture_output=True,
         text=True,
@@ -109,18 +111,22 @@ def main():
     ap.add_argument("--peer", required=True, help="checkout of l09rin/EDMD")
     ap.add_argument("--bench", default="build/bench/bench_ed", help="vibrobed's bench_ed")
     ap.add_argument("--reps", type=int, default=3, help="alternated runs of each")
-    ap.add_argument("--peer-time", type=float, default=150.0,
-                    help="simulated time of each EDMD run (its units; about 3.5e4 collisions per unit)")
+    ap.add_argument("--n", type=int, default=10000, choices=[1000, 10000, 100000, 1000000],
+                    help="disks (vibrobed: BM_EdDiskGasN10000 or BM_EdDiskGasLargeN/N)")
+    ap.add_argument("--peer-time", type=float,
+                    help="simulated time of each EDMD run (its units; about 3.5 collisions per "
+                         "disk and unit; default 150 for 10^4 disks, scaled by 10^4 / N)")
     ap.add_argument("--work", help="scratch folder for the peer's build and runs")
     a = ap.parse_args()
 
     work = a.work or tempfile.mkdtemp(prefix="edmd-peer-")
     os.makedirs(work, exist_ok=True)
     exe = build_peer(peer_dir(a.peer), work)
+    peer_time = a.peer_time if a.peer_time else 150.0 * 1e4 / a.n
     peer, ours = [], []
     for k in range(a.reps):
-        peer.append(run_peer(exe, work, a.peer_time, 10, 12345 + k))
-        ours.append(run_vibrobed(a.bench))
+        peer.append(run_peer(exe, work, peer_time, 10, 12345 + k, a.n))
+        ours.append(run_vibrobed(a.bench, a.n))
         print(f"run {k + 1}: EDMD {peer[-1] / 1e6:.3f} M collisions/s, "
               f"vibrobed {ours[-1] / 1e6:.3f} M collisions/s", flush=True)
     bp, bo = max(peer), max(ours)
