@@ -90,8 +90,8 @@ template <int Dim>
 /// c < h (-b + sqrt(disc)), i.e. when q = c + h b < h sqrt(disc); the candidate is rejected
 /// only if q, lowered by a margin of 1e-12 (c - h b) that covers every rounding of this
 /// test and of the time itself, still satisfies q > 0 and q^2 > h^2 disc. A rejected time
-/// would then have been at least h (1 + 1e-12) as computed, so t + tau < t + h can never
-/// have held, and the best event found is the same, bit for bit. With h = +infinity q is
+/// would then have come out above h (by about 1e-12 h at least), so t + tau < t + h could
+/// not have held, and the best event found is the same, bit for bit. With h = +infinity q is
 /// -infinity and nothing is rejected (no NaN arises).
 template <int Dim>
 [[nodiscard]] inline double pair_collision_time_within(const Vec<Dim>& dr, const Vec<Dim>& dv,
@@ -112,10 +112,11 @@ template <int Dim>
 /// Time [s] for uniform motion x(tau) = x + v tau [m] to reach the level `lo` (if v < 0) or
 /// `hi` (if v > 0), lo <= x <= hi; used for side walls (levels r and L - r) and horizontal
 /// cell faces. A position already past the level by round-off gives 0.
-/// Written without branches (the sign of v is random in a gas, so a branch on it is
-/// mispredicted half the time): the division is done for either case and the result
-/// selected, the same value bit for bit as
+/// Written as selects, the division done for either sign, so that the compiler may avoid
+/// branches on the sign of v (random in a gas); the same value bit for bit as
 ///     v > 0: hi > x ? (hi - x) / v : 0;   v < 0: lo < x ? (lo - x) / v : 0;   else never.
+/// (GCC still branches in part here; without gravity EdEngine::crossing_event computes
+/// the exits of all axes at once in one vector.)
 [[nodiscard]] inline double linear_exit_time(double x, double v, double lo, double hi) {
     const bool up = v > 0.0;
     const double tm = ((up ? hi : lo) - x) / v;
