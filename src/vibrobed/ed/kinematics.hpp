@@ -69,30 +69,16 @@ template <int Dim>
 /// with b^2 - a c = a sigma^2 - |dr x dv|^2.
 /// Beads that are not approaching (b >= 0) never collide; approaching beads that already
 /// touch or overlap by round-off (c <= 0) collide now (tau = 0).
-template <int Dim>
-[[nodiscard]] inline double pair_collision_time(const Vec<Dim>& dr, const Vec<Dim>& dv,
-                                                double sigma) {
-    const double b = dot(dr, dv);
-    if (b >= 0.0) return never;
-    const double c = norm2(dr) - sigma * sigma;
-    if (c <= 0.0) return 0.0;
-    const double a = norm2(dv);
-    // b^2 - a c = a sigma^2 - |dr x dv|^2 (Lagrange's identity), evaluated without the
-    // cancellation between b^2 and a |dr|^2 that would cost accuracy for distant beads.
-    const double disc = a * sigma * sigma - cross_norm2(dr, dv);
-    if (disc <= 0.0) return never;
-    return c / (-b + std::sqrt(disc));
-}
-
-/// pair_collision_time(dr, dv, sigma) when that time may be shorter than `horizon` [s]
-/// (> 0, or +infinity), else +infinity: a candidate that cannot beat the best event so far
-/// is rejected before the square root and the division. tau < h holds exactly when
-/// c < h (-b + sqrt(disc)), i.e. when q = c + h b < h sqrt(disc); the candidate is rejected
-/// only if q, lowered by a margin of 1e-12 (c - h b) that covers every rounding of this
-/// test and of the time itself, still satisfies q > 0 and q^2 > h^2 disc. A rejected time
-/// would then have come out above h (by about 1e-12 h at least), so t + tau < t + h could
-/// not have held, and the best event found is the same, bit for bit. With h = +infinity q is
-/// -infinity and nothing is rejected (no NaN arises).
+///
+/// pair_collision_time_within(dr, dv, sigma, h) gives the same time where it may be shorter
+/// than h [s] (> 0, or +infinity) and +infinity otherwise: a candidate that cannot beat
+/// the best event so far is rejected before the square root and the division. tau < h
+/// holds exactly when c < h (-b + sqrt(disc)), i.e. when q = c + h b < h sqrt(disc); the
+/// candidate is rejected only if q, lowered by a margin of 1e-12 (c - h b) that covers every
+/// rounding of this test and of the time itself, still satisfies q > 0 and q^2 > h^2 disc.
+/// A rejected time would then have come out above h (by about 1e-12 h at least), so
+/// t + tau < t + h could not have held, and the best event found is the same, bit for bit.
+/// With h = +infinity q is -infinity and nothing is rejected (no NaN arises).
 template <int Dim>
 [[nodiscard]] inline double pair_collision_time_within(const Vec<Dim>& dr, const Vec<Dim>& dv,
                                                        double sigma, double horizon) {
@@ -107,6 +93,13 @@ template <int Dim>
     const double q = (c + hb) - 1e-12 * (c - hb);
     if (q > 0.0 && q * q > horizon * horizon * disc) return never;
     return c / (-b + std::sqrt(disc));
+}
+
+/// The pair time without a horizon (described above).
+template <int Dim>
+[[nodiscard]] inline double pair_collision_time(const Vec<Dim>& dr, const Vec<Dim>& dv,
+                                                double sigma) {
+    return pair_collision_time_within(dr, dv, sigma, never);
 }
 
 /// Time [s] for uniform motion x(tau) = x + v tau [m] to reach the level `lo` (if v < 0) or
