@@ -78,11 +78,11 @@ template <int Dim, class BeadT> class PairBatch {
   private:
     /// Evaluates the buffered candidates (one to four) and empties the buffer.
     void flush() {
-        group(0, n_);
+        group(n_);
         n_ = 0;
     }
-    /// Evaluates the `count` (1..4) candidates from buffer position `first`.
-    void group(int first, int count);
+    /// Evaluates the first `count` (1..4) buffered candidates.
+    void group(int count);
 
     /// A 2D record laid out as x, y, vx, vy, t, radius (EdBead<2>), read by vector loads.
     static constexpr bool kPackedDisk =
@@ -106,10 +106,10 @@ template <int Dim, class BeadT> class PairBatch {
 #if defined(__AVX2__) && defined(__FMA__)
 
 template <int Dim, class BeadT>
-[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int first, int count) {
+[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int count) {
     constexpr int Z = Dim - 1;
-    const std::int32_t* const idx = idx_.data() + first;
-    const bool* const lastp = last_.data() + first;
+    const std::int32_t* const idx = idx_.data();
+    const bool* const lastp = last_.data();
     // Unused lanes repeat the first candidate and are masked out at the end.
     std::array<const BeadT*, kLanes> b;
     for (int l = 0; l < kLanes; ++l)
@@ -232,8 +232,8 @@ template <int Dim, class BeadT> void PairBatch<Dim, BeadT>::finish() {
 #else
 
 template <int Dim, class BeadT>
-[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int first, int count) {
-    for (int l = first; l < first + count; ++l) {
+[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int count) {
+    for (int l = 0; l < count; ++l) {
         const BeadT& bj = beads_[idx_[static_cast<std::size_t>(l)]];
         const double tau = t_ - bj.t;
         Vec<Dim> dr;
