@@ -41,10 +41,36 @@ scalar_best(const std::vector<EdBead<Dim>>& beads, const std::vector<std::int32_
     return {best_time, best_j};
 }
 
-template <int Dim> void compare_with_scalar(double g, unsigned seed) {
+/// Adds `order` to the batch, by add() or (with_cells) as cell slots of zero to four
+/// beads, -1 padded, with the beads `self` and `skipped` (both to be left out by add_cell)
+/// mixed in now and then.
+template <int Dim>
+void add_all(PairBatch<Dim, EdBead<Dim>>& batch, const std::vector<std::int32_t>& order,
+             bool with_cells, std::int32_t self, std::int32_t skipped, std::mt19937_64& rng) {
+    if (!with_cells) {
+        for (const std::int32_t j : order) batch.add(j);
+        return;
+    }
+    std::uniform_int_distribution<int> fill(0, kCellSlots);
+    std::size_t m = 0;
+    while (m < order.size()) {
+        CellSlots cell;
+        const int k = fill(rng);
+        int used = 0;
+        if (k > 0 && rng() % 3 == 0) cell.bead[static_cast<std::size_t>(used++)] = self;
+        while (used < k && m < order.size()) {
+            if (used < k - 1 && rng() % 5 == 0) cell.bead[static_cast<std::size_t>(used++)] = skipped;
+            cell.bead[static_cast<std::size_t>(used++)] = order[m++];
+        }
+        batch.add_cell(cell, self, skipped);
+        if (used == kCellSlots && m < order.size() && rng() % 2 == 0) batch.add(order[m++]);
+    }
+}
+
+template <int Dim> void compare_with_scalar(double g, unsigned seed, int max_candidates = 11) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    std::uniform_int_distribution<int> count(0, 11);
+    std::uniform_int_distribution<int> count(0, max_candidates);
     int found = 0;
     for (int trial = 0; trial < 20000; ++trial) {
         const double t = 10.0 + 0.01 * u(rng);
@@ -56,7 +82,13 @@ template <int Dim> void compare_with_scalar(double g, unsigned seed) {
             vi[k] = 0.3 * u(rng);
         }
         const int n = count(rng);
-        std::vector<EdBead<Dim>> beads(static_cast<std::size_t>(n));
+        // Bead n is bead i itself and bead n + 1 one that would hit it now (a last partner
+        // still touching); add_cell leaves both out.
+        std::vector<EdBead<Dim>> beads(static_cast<std::size_t>(n) + 2);
+        beads[static_cast<std::size_t>(n)].pos = ri;
+        beads[static_cast<std::size_t>(n)].vel = vi;
+        beads[static_cast<std::size_t>(n)].t = t;
+        beads[static_cast<std::size_t>(n)].radius = radius_i;
         std::vector<std::int32_t> order;
         std::vector<bool> last;
         for (int j = 0; j < n; ++j) {
@@ -79,6 +111,7 @@ template <int Dim> void compare_with_scalar(double g, unsigned seed) {
             b.vel = vi;
             b.vel[0] -= 0.1;
         };
+        touch(beads[static_cast<std::size_t>(n) + 1]);
         if (n >= 2 && trial % 5 == 0) beads[1] = beads[0];
         if (n >= 1 && trial % 11 == 0) touch(beads[static_cast<std::size_t>(n - 1)]);
         if (n >= 1 && trial % 7 == 0) touch(beads[0]);
@@ -86,8 +119,9 @@ template <int Dim> void compare_with_scalar(double g, unsigned seed) {
         const double before = trial % 3 == 0 ? never : t + 4e-3 * (1.0 + u(rng));
         const auto [want_time, want_j] =
             scalar_best<Dim>(beads, order, last, t, ri, vi, radius_i, g, before);
-        PairBatch<Dim, EdBead<Dim>> batch(beads.data(), t, ri, vi, radius_i, g, before);
-        for (std::size_t m = 0; m < order.size(); ++m) batch.add(order[m], last[m]);
+        PairBatch<Dim, EdBead<Dim>> batch(beads.data(), t, ri, vi, radius_i, g, before,
+                                          n >= 1 && last[0] ? 0 : -1);
+        add_all<Dim>(batch, order, trial % 2 == 1, n, n + 1, rng);
         batch.finish();
         ASSERT_EQ(batch.best_j(), want_j) << "trial " << trial;
         if (want_j >= 0) {
@@ -105,6 +139,8 @@ template <int Dim> void compare_with_scalar(double g, unsigned seed) {
 TEST(PairBatch, SameBestPartnerAsOneByOneDisksNoGravity) { compare_with_scalar<2>(0.0, 1); }
 TEST(PairBatch, SameBestPartnerAsOneByOneDisksGravity) { compare_with_scalar<2>(9.81, 2); }
 TEST(PairBatch, SameBestPartnerAsOneByOneSpheres) { compare_with_scalar<3>(9.81, 3); }
+// More candidates than the batch holds at once (a crowded overflow row).
+TEST(PairBatch, SameBestPartnerWithManyCandidates) { compare_with_scalar<2>(9.81, 4, 300); }
 
 TEST(PairBatch, TiesGoToTheFirstInScanOrder) {
     // Four identical beads approaching head-on, one group plus one: the first wins, and a
@@ -118,7 +154,7 @@ TEST(PairBatch, TiesGoToTheFirstInScanOrder) {
     const Vec<2> ri{{0.0, 0.0}};
     const Vec<2> vi{{0.0, 0.0}};
     PairBatch<2, EdBead<2>> batch(beads.data(), 0.0, ri, vi, 0.5e-3, 0.0, never);
-    for (std::int32_t j : {3, 1, 4, 0, 5, 2}) batch.add(j, false);
+    for (std::int32_t j : {3, 1, 4, 0, 5, 2}) batch.add(j);
     batch.finish();
     EXPECT_EQ(batch.best_j(), 3);
     EXPECT_DOUBLE_EQ(batch.best_time(), 2e-3);
@@ -130,7 +166,7 @@ TEST(PairBatch, NothingBeatsAnEarlierKnownEvent) {
     beads[0].vel = Vec<2>{{-1.0, 0.0}};
     beads[0].radius = 0.5e-3;
     PairBatch<2, EdBead<2>> batch(beads.data(), 0.0, Vec<2>{}, Vec<2>{}, 0.5e-3, 0.0, 1e-3);
-    batch.add(0, false);
+    batch.add(0);
     batch.finish();
     EXPECT_EQ(batch.best_j(), -1);
     EXPECT_EQ(batch.best_time(), 1e-3);

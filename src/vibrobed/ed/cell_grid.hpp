@@ -21,6 +21,13 @@
 
 namespace vibrobed::ed {
 
+/// The first kCellSlots beads of a cell's list in list order, -1 where the list is
+/// shorter (16 bytes, one vector load; the engine keeps one per cell beside the lists).
+inline constexpr int kCellSlots = 4;
+struct alignas(16) CellSlots {
+    std::array<std::int32_t, kCellSlots> bead{-1, -1, -1, -1};
+};
+
 template <int Dim> struct CellGrid {
     std::array<int, Dim> count{};    ///< cells per axis (dimensionless)
     std::array<double, Dim> origin{}; ///< lower edge of cell 0 [m]

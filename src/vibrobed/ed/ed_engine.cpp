@@ -103,6 +103,9 @@ EdEngine<Dim>::EdEngine(const Scenario& s, const EdOptions& o, const ParticleSta
     if (!restored.beads.empty()) {
         check_restored(restored, n);
         state_ = std::move(restored);
+        slots_.assign(state_.head.size() <= kMaxSlotCells ? state_.head.size() : 0,
+                      ed::CellSlots{});
+        for (std::size_t c = 0; c < slots_.size(); ++c) refill_slots(static_cast<std::int32_t>(c));
         rebuild_queue();
         return;
     }
@@ -349,7 +352,7 @@ template <int Dim> void EdEngine<Dim>::load_beads(const ParticleState<Dim>& init
                                          b.pos.z(), p.height));
     }
     constexpr int Z = Dim - 1;
-    st.head.assign(static_cast<std::size_t>(p.grid.cells()), -1);
+    clear_cells();
     for (std::size_t i = 0; i < n; ++i) {
         const auto ii = static_cast<std::int32_t>(i);
         st.aux[i].cell_coords = p.grid.coords(st.beads[i].pos);
@@ -456,7 +459,7 @@ template <int Dim> void EdEngine<Dim>::reorder(double t) {
     permute(st.original);
     for (auto& a : st.aux)
         if (a.last_partner >= 0) a.last_partner = new_index[a.last_partner];
-    std::fill(st.head.begin(), st.head.end(), -1);
+    clear_cells();
     for (std::size_t k = n; k-- > 0;) {
         const auto kk = static_cast<std::int32_t>(k);
         cell_insert(kk, params_.grid.flat(st.aux[k].cell_coords));
@@ -467,6 +470,21 @@ template <int Dim> void EdEngine<Dim>::reorder(double t) {
     st.next_reorder = params_.reorder_interval ? events() + params_.reorder_interval : 0;
 }
 
+template <int Dim> void EdEngine<Dim>::clear_cells() {
+    const auto cells = static_cast<std::size_t>(params_.grid.cells());
+    state_.head.assign(cells, -1);
+    slots_.assign(cells <= kMaxSlotCells ? cells : 0, ed::CellSlots{});
+}
+
+template <int Dim> void EdEngine<Dim>::refill_slots(std::int32_t cell) {
+    auto& s = slots_[static_cast<std::size_t>(cell)].bead;
+    std::int32_t j = state_.head[cell];
+    for (auto& slot : s) {
+        slot = j;
+        if (j != -1) j = state_.beads[j].next;
+    }
+}
+
 template <int Dim> void EdEngine<Dim>::cell_insert(std::int32_t i, std::int32_t cell) {
     EdState<Dim>& st = state_;
     Bead& b = st.beads[i];
@@ -475,15 +493,34 @@ template <int Dim> void EdEngine<Dim>::cell_insert(std::int32_t i, std::int32_t 
     if (b.next != -1) st.beads[b.next].prev = i;
     st.head[cell] = i;
     st.aux[i].cell_of = cell;
+    if (slots_.empty()) return;
+    // The new head goes first; the slots keep the list's order.
+    auto& s = slots_[static_cast<std::size_t>(cell)].bead;
+    for (std::size_t k = s.size() - 1; k > 0; --k) s[k] = s[k - 1];
+    s[0] = i;
 }
 
 template <int Dim> void EdEngine<Dim>::cell_remove(std::int32_t i) {
     EdState<Dim>& st = state_;
     Bead& b = st.beads[i];
+    const std::int32_t cell = st.aux[i].cell_of;
+    const std::int32_t after = b.next;
     if (b.prev != -1) st.beads[b.prev].next = b.next;
-    else st.head[st.aux[i].cell_of] = b.next;
+    else st.head[cell] = b.next;
     if (b.next != -1) st.beads[b.next].prev = b.prev;
     b.next = b.prev = -1;
+    if (slots_.empty()) return;
+    // The slots after i move up by one; the last takes the list's next bead (no walk along
+    // the list: its beads are far apart in memory in a large system).
+    auto& s = slots_[static_cast<std::size_t>(cell)].bead;
+    constexpr std::size_t last = ed::kCellSlots - 1;
+    for (std::size_t k = 0; k <= last; ++k) {
+        if (s[k] != i) continue;
+        const std::int32_t tail = s[last];
+        for (std::size_t m = k; m < last; ++m) s[m] = s[m + 1];
+        s[last] = k == last ? after : tail >= 0 ? st.beads[tail].next : -1;
+        break;
+    }
 }
 
 template <int Dim> void EdEngine<Dim>::advance_bead(std::int32_t i, double t) {
@@ -649,30 +686,48 @@ void EdEngine<Dim>::pair_candidates(std::int32_t i, double t, const Vec<Dim>& ri
     constexpr Vec<Dim> no_shift{};
     const LastPartner last{state_.aux[i].last_partner, state_.aux[i].last_partner_stamp};
     if (interior) {
-        // The first bead of every neighbour cell is looked up and its cache line requested
-        // before any is read, so the memory latencies of the cells overlap instead of
-        // adding up (the cell lists are short: most hold zero or one bead).
+        // Candidates in scan order: cells as in the offset list, each cell's beads in
+        // list order, as in scan_cell. A grid of at most kMaxSlotCells cells has its
+        // cells' first beads in slots_ (ed::CellSlots): they are taken without a branch on
+        // how many a cell holds, and a cell with more beads than slots (rare: a crowded
+        // cell, an open bed's overflow row) adds the rest of its list. A larger grid walks
+        // the lists: its slots would not stay in the cache, and their extra memory traffic
+        // costs more than the branches save (docs/ed.md, "Seventh pass").
+        const ed::CellSlots* const slots = slots_.empty() ? nullptr : slots_.data();
         const std::int32_t* const head = state_.head.data();
         const Bead* const bead = state_.beads.data();
         auto scan_all = [&](const auto& deltas) {
-            std::array<std::int32_t, std::tuple_size_v<std::decay_t<decltype(deltas)>>> first;
-            // (An empty cell prefetches bead 0: harmless, and cheaper than a branch on
-            // the random emptiness of the cells.)
-            for (std::size_t m = 0; m < first.size(); ++m) {
-                first[m] = head[flat_i + deltas[m]];
-                __builtin_prefetch(bead + std::max(first[m], std::int32_t{0}));
-            }
-            // The candidates in scan order, four at a time (pair_batch.hpp).
-            ed::PairBatch<Dim, Bead> batch(bead, t, ri, vi, bead[i].radius, p.g, best_time);
+            // i's last partner, unchanged since their collision, is left out (or, across a
+            // periodic axis, given the touching test: the batch's flagged bead).
+            const bool last_unchanged = last.j >= 0 && bead[last.j].counter == last.stamp;
             const bool periodic = p.any_periodic;
-            for (const std::int32_t f : first) {
-                for (std::int32_t j = f; j != -1; j = bead[j].next) {
-                    // i's last partner, unchanged since: skipped (or, across a periodic
-                    // axis, skipped only where it still touches), as in scan_cell.
-                    const bool last_partner = j == last.j && bead[j].counter == last.stamp;
-                    if (j == i || (last_partner && !periodic)) continue;
-                    batch.add(j, last_partner);
+            const std::int32_t skip = last_unchanged && !periodic ? last.j : i;
+            const std::int32_t flagged = last_unchanged && periodic ? last.j : -1;
+            ed::PairBatch<Dim, Bead> batch(bead, t, ri, vi, bead[i].radius, p.g, best_time,
+                                           flagged);
+            if (slots) {
+                for (const std::int32_t delta : deltas) {
+                    const ed::CellSlots& cell = slots[flat_i + delta];
+                    batch.add_cell(cell, i, skip);
+                    const std::int32_t tail = cell.bead[ed::kCellSlots - 1];
+                    if (tail >= 0) [[unlikely]] {
+                        for (std::int32_t j = bead[tail].next; j != -1; j = bead[j].next)
+                            if (j != i && j != skip) batch.add(j);
+                    }
                 }
+            } else {
+                // The first bead of every neighbour cell is looked up and its cache line
+                // requested before any is read, so the memory latencies of the cells
+                // overlap instead of adding up. (An empty cell prefetches bead 0: harmless,
+                // and cheaper than a branch on the random emptiness of the cells.)
+                std::array<std::int32_t, std::tuple_size_v<std::decay_t<decltype(deltas)>>> first;
+                for (std::size_t m = 0; m < first.size(); ++m) {
+                    first[m] = head[flat_i + deltas[m]];
+                    __builtin_prefetch(bead + std::max(first[m], std::int32_t{0}));
+                }
+                for (const std::int32_t f : first)
+                    for (std::int32_t j = f; j != -1; j = bead[j].next)
+                        if (j != i && j != skip) batch.add(j);
             }
             batch.finish();
             if (batch.best_j() >= 0) {

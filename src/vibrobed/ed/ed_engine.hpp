@@ -320,9 +320,20 @@ template <int Dim> class EdEngine {
                    std::int32_t first, const Vec<Dim>& shift, const LastPartner& last,
                    double& best_time, std::int32_t& best_j, std::uint64_t& best_stamp) const;
 
+    /// Grids of at most this many cells keep slots_ (16 bytes per cell: 1 MiB).
+    static constexpr std::size_t kMaxSlotCells = 65536;
+    /// Empties every cell (state_.head and slots_).
+    void clear_cells();
+    /// Sets cell's slots from its list.
+    void refill_slots(std::int32_t cell);
+
     EdParams<Dim> params_;
     EdState<Dim> state_;
     ed::EventQueue queue_; ///< index over state_.events (rebuilt on restore)
+    /// The first beads of every cell's list (derived from state_.head and the beads' links,
+    /// rebuilt on restore), for grids of at most kMaxSlotCells cells (else empty): the
+    /// interior pair search reads them without walking the lists.
+    std::vector<ed::CellSlots> slots_;
     const CancelToken* cancel_ = nullptr;
 };
 

@@ -31,10 +31,17 @@
 // Another compiler may contract the scan differently; the batch's arithmetic stays as
 // written, so the two paths could then differ in the last bit (both are correct roundings
 // of the same formula).
-// A periodic system's last partner (flagged per lane) gets never where it still touches,
+// A periodic system's last partner (the `flagged` bead) gets never where it still touches,
 // |dr|^2 <= [sigma^2] (1 + 1e-6), as in the one-by-one scan.
 // Without AVX2 and FMA the same steps run one lane at a time through pair_collision_time.
+//
+// Candidates come one by one (add) or as a cell's slots (add_cell: the first four beads of
+// a cell's list, -1 padded, as the engine keeps them for interior cells), appended without
+// a branch on how many there are: the number of beads in a cell is random, and a loop
+// over a cell's list mispredicted its exit about once per cell. The candidates are
+// evaluated when the search is finished, four at a time in the order they were added.
 #include "vibrobed/core/vec.hpp"
+#include "vibrobed/ed/cell_grid.hpp"
 #include "vibrobed/ed/kinematics.hpp"
 
 #include <array>
@@ -47,6 +54,27 @@
 
 namespace vibrobed::ed {
 
+namespace detail {
+/// Byte shuffles that move the lanes set in a 4-bit mask to the front, in order.
+constexpr std::array<std::array<std::uint8_t, 16>, 16> compact_lanes() {
+    std::array<std::array<std::uint8_t, 16>, 16> lut{};
+    for (int m = 0; m < 16; ++m) {
+        int out = 0;
+        for (int l = 0; l < 4; ++l)
+            if (m & (1 << l)) {
+                for (int b = 0; b < 4; ++b)
+                    lut[static_cast<std::size_t>(m)][static_cast<std::size_t>(4 * out + b)] =
+                        static_cast<std::uint8_t>(4 * l + b);
+                ++out;
+            }
+        for (int b = 4 * out; b < 16; ++b)
+            lut[static_cast<std::size_t>(m)][static_cast<std::size_t>(b)] = 0x80;
+    }
+    return lut;
+}
+alignas(16) inline constexpr auto kCompactLanes = compact_lanes();
+} // namespace detail
+
 /// Collects the candidates of one bead's pair search and keeps the earliest pair event.
 /// `BeadT` is the engine's bead record (pos, vel, t, radius, counter).
 template <int Dim, class BeadT> class PairBatch {
@@ -55,34 +83,67 @@ template <int Dim, class BeadT> class PairBatch {
 
     /// Bead i's search at time t [s] from its position ri [m] and velocity vi [m/s] at t;
     /// g [m/s^2]; best_time [s] is the earliest event known so far (never: none).
+    /// `flagged` is a candidate given the periodic last-partner test (-1: none).
     PairBatch(const BeadT* beads, double t, const Vec<Dim>& ri, const Vec<Dim>& vi,
-              double radius_i, double g, double best_time)
+              double radius_i, double g, double best_time, std::int32_t flagged = -1)
         : beads_(beads), t_(t), ri_(ri), vi_(vi), radius_i_(radius_i), g_(g),
-          best_time_(best_time) {}
+          best_time_(best_time), flagged_(flagged) {}
 
-    /// Adds candidate j (evaluated when four are collected). `last_touching` asks for the
-    /// periodic last-partner test.
-    void add(std::int32_t j, bool last_touching) {
-        idx_[static_cast<std::size_t>(n_)] = j;
-        last_[static_cast<std::size_t>(n_)] = last_touching;
-        if (++n_ == kLanes) flush();
+    /// Adds candidate j.
+    void add(std::int32_t j) {
+        if (n_ == kCapacity) drain();
+        idx_[static_cast<std::size_t>(n_++)] = j;
+    }
+
+    /// Adds a cell's slots in order, leaving out -1 and the beads `skip_a` and `skip_b`.
+    void add_cell(const CellSlots& cell, std::int32_t skip_a, std::int32_t skip_b) {
+        if (n_ > kCapacity - kCellSlots) drain();
+#if defined(__AVX2__) && defined(__FMA__)
+        const __m128i s = _mm_load_si128(reinterpret_cast<const __m128i*>(cell.bead.data()));
+        const __m128i drop = _mm_or_si128(_mm_cmpeq_epi32(s, _mm_set1_epi32(skip_a)),
+                                          _mm_cmpeq_epi32(s, _mm_set1_epi32(skip_b)));
+        const __m128i keep = _mm_andnot_si128(drop, _mm_cmpgt_epi32(s, _mm_set1_epi32(-1)));
+        const int m = _mm_movemask_ps(_mm_castsi128_ps(keep));
+        const __m128i lut = _mm_load_si128(
+            reinterpret_cast<const __m128i*>(detail::kCompactLanes[static_cast<std::size_t>(m)].data()));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(idx_.data() + n_), _mm_shuffle_epi8(s, lut));
+        n_ += __builtin_popcount(static_cast<unsigned>(m));
+#else
+        for (const std::int32_t j : cell.bead) {
+            idx_[static_cast<std::size_t>(n_)] = j;
+            n_ += j >= 0 && j != skip_a && j != skip_b ? 1 : 0;
+        }
+#endif
     }
 
     /// Evaluates the candidates still pending and picks the earliest event.
-    void finish();
+    void finish() {
+        int k = 0;
+        for (; k + kLanes <= n_; k += kLanes) group(k, kLanes);
+        if (k < n_) group(k, n_ - k);
+        n_ = 0;
+    }
 
     [[nodiscard]] double best_time() const { return best_time_; }
     /// The partner of the earliest event found by this search, or -1.
     [[nodiscard]] std::int32_t best_j() const { return best_j_; }
 
   private:
-    /// Evaluates the buffered candidates (one to four) and empties the buffer.
-    void flush() {
-        group(n_);
-        n_ = 0;
+    /// Room for this many candidates (a search has about five; crowded cells, such as an
+    /// open bed's overflow row, are evaluated in parts).
+    static constexpr int kCapacity = 64;
+
+    /// Evaluates the complete groups of four and keeps the rest (the same groups as one
+    /// evaluation of everything at the end).
+    void drain() {
+        int k = 0;
+        for (; k + kLanes <= n_; k += kLanes) group(k, kLanes);
+        for (int l = k; l < n_; ++l)
+            idx_[static_cast<std::size_t>(l - k)] = idx_[static_cast<std::size_t>(l)];
+        n_ -= k;
     }
-    /// Evaluates the first `count` (1..4) buffered candidates.
-    void group(int count);
+    /// Evaluates the `count` (1..4) candidates from idx_[first] on.
+    void group(int first, int count);
 
     /// A 2D record laid out as x, y, vx, vy, t, radius (EdBead<2>), read by vector loads.
     static constexpr bool kPackedDisk =
@@ -97,19 +158,20 @@ template <int Dim, class BeadT> class PairBatch {
     double radius_i_;
     double g_;
     double best_time_;
+    std::int32_t flagged_;
     std::int32_t best_j_ = -1;
     int n_ = 0;
-    std::array<std::int32_t, kLanes> idx_{};
-    std::array<bool, kLanes> last_{};
+    // (kCellSlots spare entries: add_cell stores a whole vector. Left uninitialised:
+    // entries past n_ are never used; a partial group's spare lanes are masked.)
+    std::array<std::int32_t, kCapacity + kCellSlots> idx_;
 };
 
 #if defined(__AVX2__) && defined(__FMA__)
 
 template <int Dim, class BeadT>
-[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int count) {
+[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int first, int count) {
     constexpr int Z = Dim - 1;
-    const std::int32_t* const idx = idx_.data();
-    const bool* const lastp = last_.data();
+    const std::int32_t* const idx = idx_.data() + first;
     // Unused lanes repeat the first candidate and are masked out at the end.
     std::array<const BeadT*, kLanes> b;
     for (int l = 0; l < kLanes; ++l)
@@ -203,9 +265,9 @@ template <int Dim, class BeadT>
     tp = _mm256_blendv_pd(tp, inf, _mm256_cmp_pd(disc, zero, _CMP_LE_OQ));
     tp = _mm256_blendv_pd(tp, zero, _mm256_cmp_pd(c, zero, _CMP_LE_OQ));
     tp = _mm256_blendv_pd(tp, inf, _mm256_cmp_pd(bb, zero, _CMP_GE_OQ));
-    const __m256d last = _mm256_castsi256_pd(_mm256_set_epi64x(
-        (count > 3 && lastp[3]) ? -1 : 0, (count > 2 && lastp[2]) ? -1 : 0,
-        (count > 1 && lastp[1]) ? -1 : 0, lastp[0] ? -1 : 0));
+    // The flagged bead's lanes (unused lanes repeat lane 0 and are masked below).
+    const __m256d last = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_cmpeq_epi32(
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx)), _mm_set1_epi32(flagged_))));
     const __m256d touching =
         _mm256_cmp_pd(r2, _mm256_mul_pd(sigma2, _mm256_set1_pd(1.0 + 1e-6)), _CMP_LE_OQ);
     tp = _mm256_blendv_pd(tp, inf, _mm256_and_pd(last, touching));
@@ -225,15 +287,11 @@ template <int Dim, class BeadT>
     }
 }
 
-template <int Dim, class BeadT> void PairBatch<Dim, BeadT>::finish() {
-    if (n_ > 0) flush();
-}
-
 #else
 
 template <int Dim, class BeadT>
-[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int count) {
-    for (int l = 0; l < count; ++l) {
+[[gnu::always_inline]] inline void PairBatch<Dim, BeadT>::group(int first, int count) {
+    for (int l = first; l < first + count; ++l) {
         const BeadT& bj = beads_[idx_[static_cast<std::size_t>(l)]];
         const double tau = t_ - bj.t;
         Vec<Dim> dr;
@@ -245,7 +303,7 @@ template <int Dim, class BeadT>
         dr.z() = ri_.z() - flight_height(bj.pos.z(), bj.vel.z(), g_, tau);
         dv.z() = vi_.z() - flight_vertical_velocity(bj.vel.z(), g_, tau);
         const double sigma = radius_i_ + bj.radius;
-        const double tp = last_[static_cast<std::size_t>(l)] &&
+        const double tp = idx_[static_cast<std::size_t>(l)] == flagged_ &&
                                   norm2(dr) <= sigma * sigma * (1.0 + 1e-6)
                               ? never
                               : pair_collision_time(dr, dv, sigma);
@@ -254,10 +312,6 @@ template <int Dim, class BeadT>
             best_j_ = idx_[static_cast<std::size_t>(l)];
         }
     }
-}
-
-template <int Dim, class BeadT> void PairBatch<Dim, BeadT>::finish() {
-    if (n_ > 0) flush();
 }
 
 #endif
