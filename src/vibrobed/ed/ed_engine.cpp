@@ -834,6 +834,11 @@ template <int Dim> void EdEngine<Dim>::schedule(std::int32_t i) {
 }
 
 template <int Dim> void EdEngine<Dim>::predict(std::int32_t i, double t) {
+    predict_events(i, t);
+    schedule(i);
+}
+
+template <int Dim> void EdEngine<Dim>::predict_events(std::int32_t i, double t) {
     const Bead& b = state_.beads[i];
     const double tau = t - b.t;
     const Vec<Dim> ri = ed::flight_position(b.pos, b.vel, params_.g, tau);
@@ -843,7 +848,6 @@ template <int Dim> void EdEngine<Dim>::predict(std::int32_t i, double t) {
     pair_candidates(i, t, ri, vi, -1, 0, best);
     boundary_candidates(i, t, ri, vi, state_.events[i].cross.time, best);
     state_.events[i].inter = best;
-    schedule(i);
 }
 
 template <int Dim>
@@ -1120,8 +1124,13 @@ template <int Dim> void EdEngine<Dim>::advance_to(double t) {
             } else {
                 ++st.counters.pair;
                 collide_pair(i, ev.j, te);
-                predict(i, te);
-                predict(ev.j, te);
+                // Both beads' predictions first, then their queue entries in the same order:
+                // the same as predicting and scheduling one after the other (a prediction
+                // does not read the queue), but the two searches can overlap.
+                predict_events(i, te);
+                predict_events(ev.j, te);
+                schedule(i);
+                schedule(ev.j);
             }
             break;
         case EventKind::Wall:

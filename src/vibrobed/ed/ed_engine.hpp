@@ -258,6 +258,8 @@ template <int Dim> class EdEngine {
 
     void advance_bead(std::int32_t i, double t);
     void predict(std::int32_t i, double t);
+    /// Bead i's events predicted at t [s], not yet scheduled in the queue.
+    void predict_events(std::int32_t i, double t);
     void predict_after_crossing(std::int32_t i, double t, int axis, int dir);
     [[nodiscard]] ed::Event crossing_event(std::int32_t i, double t) const;
     /// Best pair event of bead i (state ri, vi at t) with the beads of the neighbour cells
