@@ -38,7 +38,9 @@
 // Candidates come one by one (add) or as a cell's slots (add_cell: the first four beads of
 // a cell's list, -1 padded, as the engine keeps them for interior cells), appended without
 // a branch on how many there are: the number of beads in a cell is random, and a loop
-// over a cell's list mispredicted its exit about once per cell. The candidates are
+// over a cell's list mispredicted its exit at about every other cell (cachegrind's
+// simulated predictor, N = 10^4 gas; with the tests for bead i and its last partner about
+// once per cell, docs/ed.md "Seventh pass"). The candidates are
 // evaluated when the search is finished, four at a time in the order they were added.
 #include "vibrobed/core/vec.hpp"
 #include "vibrobed/ed/cell_grid.hpp"
