@@ -70,6 +70,56 @@ TEST(EventQueue, MatchesSortedVectorUnderRandomUpdates) {
     }
 }
 
+TEST(EventQueue, LikelyNextIsTheEarliestOutsideTheWinnersSubtree) {
+    // likely_next() is the earliest bead outside the subtree of the root's winner at depth
+    // kGuessLevels: the exact second-earliest for trees of at most 4^kGuessLevels leaves.
+    EXPECT_EQ(EventQueue(0).likely_next(), 0u);
+    EXPECT_EQ(EventQueue(1).likely_next(), 1u);
+    {
+        EventQueue q(5);
+        q.update(3, 1.0);
+        EXPECT_EQ(q.likely_next(), 5u) << "every other time is +infinity";
+    }
+    Rng rng(11, RngStream::initial_positions);
+    for (std::size_t n : {2u, 3u, 4u, 5u, 16u, 17u, 64u, 65u, 300u, 5000u}) {
+        std::size_t leaves = 1, depth = 0;
+        while (leaves < n) {
+            leaves *= 4;
+            ++depth;
+        }
+        std::size_t subtree = leaves;
+        for (std::size_t k = 0; k < std::min<std::size_t>(depth, EventQueue::kGuessLevels); ++k)
+            subtree /= 4;
+        EventQueue q(n);
+        std::vector<double> keys(n);
+        for (std::size_t i = 0; i < n; ++i) q.update(i, keys[i] = rng.uniform());
+        for (int step = 0; step < 2000; ++step) {
+            const auto [t, w] = reference_min(keys);
+            double best = std::numeric_limits<double>::infinity();
+            std::size_t expect = n, second = n;
+            double second_t = std::numeric_limits<double>::infinity();
+            for (std::size_t i = 0; i < n; ++i) {
+                if (i == w) continue;
+                if (keys[i] < second_t) {
+                    second_t = keys[i];
+                    second = i;
+                }
+                if (i / subtree != w / subtree && keys[i] < best) {
+                    best = keys[i];
+                    expect = i;
+                }
+            }
+            ASSERT_EQ(q.likely_next(), expect) << "n=" << n << " step=" << step;
+            if (depth <= static_cast<std::size_t>(EventQueue::kGuessLevels)) {
+                ASSERT_EQ(q.likely_next(), second) << "n=" << n;
+            }
+            // The engine's pattern: the winner is rescheduled later.
+            keys[w] = t + rng.uniform();
+            q.update(w, keys[w]);
+        }
+    }
+}
+
 TEST(EventQueue, EventsDoNotStraddleCacheLines) {
     static_assert(sizeof(Event) == 32 && alignof(Event) == 32);
     std::vector<Event> v(5);

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <limits>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace vibrobed::ed {
@@ -145,6 +146,40 @@ class EventQueue {
             w = cur;
         }
     }
+
+    /// A guess at the bead of the event after the earliest, for prefetching its memory:
+    /// the earliest of the children that lost to the root's winner on the top kGuessLevels
+    /// levels of its path, i.e. the earliest bead outside the winner's subtree at depth
+    /// kGuessLevels (1/16 of the leaves). It is the true second-earliest unless that one
+    /// lies in the same subtree (probability about 1/16 for random times); size() when every
+    /// other bead's time is +infinity. Reads two cache lines near the root, which stay in
+    /// L1. Without side effects: the trajectory does not depend on it.
+    [[nodiscard]] std::size_t likely_next() const {
+        if (n_ < 2) return n_;
+        const std::uint32_t w = node(0).index;
+        Node best{std::numeric_limits<double>::infinity(), static_cast<std::uint32_t>(n_)};
+        std::size_t p = 0;
+        for (int level = 0; level < kGuessLevels && p < first_leaf_; ++level) {
+            const Node* c = &tree_[4 * p + 1 + kShift];
+            std::size_t next = 0;
+            for (std::size_t k = 0; k < 4; ++k) {
+                // Selects rather than branches: which child won is not predictable.
+                const bool won = c[k].index == w;
+                next = won ? 4 * p + 1 + k : next;
+                best = !won && c[k].time < best.time ? c[k] : best;
+            }
+            p = next;
+        }
+        return best.index;
+    }
+    /// Levels of the winner's path that likely_next() reads.
+    static constexpr int kGuessLevels = 2;
+    /// The tree's storage: address and size [bytes].
+    [[nodiscard]] std::pair<const void*, std::size_t> storage() const {
+        return {tree_.data(), tree_.size() * sizeof(Node)};
+    }
+    /// Address of bead i's leaf (for prefetching).
+    [[nodiscard]] const void* leaf_address(std::size_t i) const { return &node(first_leaf_ + i); }
 
   private:
     /// Keys are stored in the nodes, so a comparison reads adjacent nodes and no
