@@ -3,6 +3,7 @@
 #include "vibrobed/contact/contact_model.hpp"
 #include "vibrobed/core/assert.hpp"
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/core/huge_pages.hpp"
 #include "vibrobed/ed/cylinder.hpp"
 #include "vibrobed/ed/kinematics.hpp"
 #include "vibrobed/ed/pair_batch.hpp"
@@ -107,6 +108,7 @@ EdEngine<Dim>::EdEngine(const Scenario& s, const EdOptions& o, const ParticleSta
                       ed::CellSlots{});
         for (std::size_t c = 0; c < slots_.size(); ++c) refill_slots(static_cast<std::int32_t>(c));
         rebuild_queue();
+        advise_huge_pages();
         return;
     }
     load_beads(init);
@@ -114,6 +116,19 @@ EdEngine<Dim>::EdEngine(const Scenario& s, const EdOptions& o, const ParticleSta
     state_.original.resize(n);
     for (std::size_t i = 0; i < n; ++i) state_.original[i] = static_cast<std::int32_t>(i);
     reorder(0.0);
+    advise_huge_pages();
+}
+
+template <int Dim> void EdEngine<Dim>::advise_huge_pages() const {
+    // The arrays keep their storage from here on (a reorder permutes them in place, the
+    // cells and the queue are refilled at the same size), so this is done once.
+    vibrobed::advise_huge_pages(state_.beads);
+    vibrobed::advise_huge_pages(state_.aux);
+    vibrobed::advise_huge_pages(state_.events);
+    vibrobed::advise_huge_pages(state_.head);
+    vibrobed::advise_huge_pages(slots_);
+    const auto [tree, bytes] = queue_.storage();
+    vibrobed::advise_huge_pages(tree, bytes);
 }
 
 template <int Dim>
@@ -1082,6 +1097,7 @@ template <int Dim> void EdEngine<Dim>::advance_to(double t) {
                                                  : std::numeric_limits<std::uint64_t>::max();
     std::uint64_t done = events();
     const std::size_t none = queue_.size();
+    const bool lookahead = none >= kLookaheadMinBeads;
     while (true) {
         if (none == 0) break;
         const std::size_t top = queue_.top();
@@ -1107,6 +1123,17 @@ template <int Dim> void EdEngine<Dim>::advance_to(double t) {
             if (cancel_ && cancel_->requested()) {
                 --done;
                 throw Cancelled(cancel_->reason());
+            }
+        }
+        if (lookahead) {
+            // The next event's bead is most likely the queue's runner-up: its records are
+            // requested now and arrive while this event is processed (prefetches only).
+            const std::size_t r = queue_.likely_next();
+            if (r < none) {
+                __builtin_prefetch(&st.events[r]);
+                __builtin_prefetch(&st.beads[r]);
+                __builtin_prefetch(&st.aux[r]);
+                __builtin_prefetch(queue_.leaf_address(r));
             }
         }
         const auto i = static_cast<std::int32_t>(top);

@@ -300,6 +300,8 @@ template <int Dim> class EdEngine {
     /// The rule of a collision: a constant tangential restitution is smooth in a jam.
     [[nodiscard]] static CollisionRule rule_for(const CollisionRule& rule, bool jam);
     void reorder(double t);
+    /// Asks for huge pages for the large per-bead and per-cell arrays (core/huge_pages.hpp).
+    void advise_huge_pages() const;
     /// Throws SimulationError when the recent event rate shows beads resting on each other.
     void check_event_rate(double t);
     /// Beads are re-sorted by cell every kReorderEventsPerBead * N events when
@@ -322,6 +324,10 @@ template <int Dim> class EdEngine {
                    std::int32_t first, const Vec<Dim>& shift, const LastPartner& last,
                    double& best_time, std::int32_t& best_j, std::uint64_t& best_stamp) const;
 
+    /// From this many beads on, the event loop prefetches the records of the queue's likely
+    /// next bead (EventQueue::likely_next) while it processes the current event: worth it
+    /// once the beads' records leave the caches (docs/ed.md, "Eighth pass").
+    static constexpr std::size_t kLookaheadMinBeads = 32768;
     /// Grids of at most this many cells keep slots_ (16 bytes per cell: 1 MiB).
     static constexpr std::size_t kMaxSlotCells = 65536;
     /// Empties every cell (state_.head and slots_).
