@@ -5,7 +5,7 @@
 // queue at N = 10^6, where consecutive events are far apart in space) misses the TLB as well
 // as the caches when the array is mapped in 4 KiB pages; 2 MiB pages cut the page-table
 // walks. Linux maps anonymous memory in huge pages only where asked to when
-// /sys/kernel/mm/transparent_hugepage/enabled is "madvise" (Debian's default), so the
+// /sys/kernel/mm/transparent_hugepage/enabled is "madvise" (a common setting), so the
 // arrays are marked MADV_HUGEPAGE and their memory, already written, is collapsed into huge
 // pages at once with MADV_COLLAPSE (Linux 6.1 and later; elsewhere the call fails and the
 // kernel's background daemon may collapse them later). Errors are ignored: the hint is an
@@ -20,7 +20,8 @@
 
 namespace vibrobed {
 
-/// Arrays smaller than this [bytes] are left alone (they gain nothing from huge pages).
+/// Arrays smaller than this [bytes] are left alone: 4 MiB is the least that always holds a
+/// whole 2 MiB page wherever it starts (at N = 10^5 the ED engine's arrays gain 1%).
 inline constexpr std::size_t kHugePageMinBytes = std::size_t{4} << 20;
 
 /// Asks for the whole 2 MiB pages inside [data, data + bytes) to be huge pages.

@@ -104,9 +104,7 @@ EdEngine<Dim>::EdEngine(const Scenario& s, const EdOptions& o, const ParticleSta
     if (!restored.beads.empty()) {
         check_restored(restored, n);
         state_ = std::move(restored);
-        slots_.assign(state_.head.size() <= kMaxSlotCells ? state_.head.size() : 0,
-                      ed::CellSlots{});
-        for (std::size_t c = 0; c < slots_.size(); ++c) refill_slots(static_cast<std::int32_t>(c));
+        rebuild_slots();
         rebuild_queue();
         advise_huge_pages();
         return;
@@ -488,15 +486,18 @@ template <int Dim> void EdEngine<Dim>::reorder(double t) {
 template <int Dim> void EdEngine<Dim>::clear_cells() {
     const auto cells = static_cast<std::size_t>(params_.grid.cells());
     state_.head.assign(cells, -1);
-    slots_.assign(cells <= kMaxSlotCells ? cells : 0, ed::CellSlots{});
+    rebuild_slots();
 }
 
-template <int Dim> void EdEngine<Dim>::refill_slots(std::int32_t cell) {
-    auto& s = slots_[static_cast<std::size_t>(cell)].bead;
-    std::int32_t j = state_.head[cell];
-    for (auto& slot : s) {
-        slot = j;
-        if (j != -1) j = state_.beads[j].next;
+template <int Dim> void EdEngine<Dim>::rebuild_slots() {
+    const std::size_t cells = state_.head.size();
+    slots_.assign(cells <= kMaxSlotCells ? cells : 0, ed::CellSlots{});
+    for (std::size_t c = 0; c < slots_.size(); ++c) {
+        std::int32_t j = state_.head[c];
+        for (auto& slot : slots_[c].bead) {
+            slot = j;
+            if (j != -1) j = state_.beads[j].next;
+        }
     }
 }
 

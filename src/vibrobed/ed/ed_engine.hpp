@@ -332,8 +332,8 @@ template <int Dim> class EdEngine {
     static constexpr std::size_t kMaxSlotCells = 65536;
     /// Empties every cell (state_.head and slots_).
     void clear_cells();
-    /// Sets cell's slots from its list.
-    void refill_slots(std::int32_t cell);
+    /// Sets every cell's slots from its list (empty for grids above kMaxSlotCells).
+    void rebuild_slots();
 
     EdParams<Dim> params_;
     EdState<Dim> state_;
