@@ -180,6 +180,76 @@ TEST(LammpsVsMd, BoxBed3DOnTwoRanks) {
     (void)compare("box3d", kBoxBed3D, {"run.transient_cycles=10", "run.measure_cycles=40"}, 2);
 }
 
+/// A periodic gas (no plate, no walls, g = 0), 2D or 3D, run by LAMMPS serially.
+LammpsImport periodic_gas(int dim) {
+    const std::string text = fmt::format(R"(
+seed = 3
+dimension = {0}
+[particles]
+count = 300
+diameter = 1.0e-3
+initial = "random"
+initial_velocity = "random"
+initial_speed = 1.0
+[box]
+width = {1}
+{2}
+sides = "periodic"
+bottom = "periodic"
+top = "periodic"
+height = {1}
+[gravity]
+g = 0.0
+[contact]
+restitution = 0.95
+contact_time = 1.0e-5
+[run]
+cycle_period = 1.0e-3
+transient_cycles = 0
+measure_cycles = 20
+samples_per_cycle = 10
+[output]
+profile_phases = "all"
+)",
+                                         dim, dim == 3 ? "12.0e-3" : "30.0e-3",
+                                         dim == 3 ? "depth = 12.0e-3" : "");
+    const RunConfig c = parse_scenario(text, ".", {"engine=\"lammps\""});
+    const fs::path dir = work_dir(fmt::format("gas{}d", dim));
+    fs::remove_all(dir);
+    LammpsImport run = run_lammps(c, dir.string());
+    fs::remove_all(dir);
+    return run;
+}
+
+/// Every height a LAMMPS run of a periodic gas reports lies in the primary cell, as
+/// vibrobed's own: LAMMPS moves an atom back into the box only when it rebuilds its
+/// neighbour lists, so without the deck's wrapped height and the import's wrapped positions
+/// a few of the 6000 bead observations fall outside [0, H) (about 20 of them here: the
+/// profile's outside fraction was 3e-4 on examples/free_gas.toml) and h_cm is off by H/N for
+/// each.
+TEST(LammpsVsMd, PeriodicGasIsMeasuredInThePrimaryCell) {
+    for (const int dim : {2, 3}) {
+        const LammpsImport run = periodic_gas(dim);
+        const double H = run.config.scenario.box.height;
+        const Measurement& m = run.result.measurement;
+        EXPECT_EQ(m.samples, 200U) << dim << "D";
+        EXPECT_EQ(m.profile.outside_fraction(), 0.0) << dim << "D";
+        for (const CycleRecord& r : m.cycles) {
+            EXPECT_GE(r.com_height, 0.0);
+            EXPECT_LT(r.com_height, H);
+        }
+        std::visit(
+            [&](const auto& s) {
+                for (const auto& p : s.position)
+                    for (std::size_t k = 0; k < p.c.size(); ++k) {
+                        EXPECT_GE(p[k], 0.0) << dim << "D, axis " << k;
+                        EXPECT_LT(p[k], H) << dim << "D, axis " << k;
+                    }
+            },
+            run.result.final_state);
+    }
+}
+
 /// Runs a shell command line; returns its exit status.
 int shell(const std::string& command) {
     const int rc = std::system(command.c_str());

@@ -576,10 +576,19 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
                          up, num(box.height)));
     line("");
     line("# What vibrobed's observables need, per sample (fix ave/time below).");
-    line(fmt::format("compute         vb_h all reduce ave {}", up));
-    line(fmt::format("compute         vb_hmax all reduce max {}", up));
+    // Heights as vibrobed measures them. Along a periodic vertical axis LAMMPS moves an atom
+    // back into the box only when it rebuilds its neighbour lists, so in between an atom
+    // may sit up to half the skin outside [0, H); vibrobed's observables see every bead in
+    // the primary cell, so the deck wraps the height itself.
+    std::string height = up;
+    if (box.periodic_vertical()) {
+        line(fmt::format("variable        vb_up atom {0}-{1}*floor({0}/{1})", up, num(box.height)));
+        height = "v_vb_up";
+    }
+    line(fmt::format("compute         vb_h all reduce ave {}", height));
+    line(fmt::format("compute         vb_hmax all reduce max {}", height));
     line("compute         vb_ke all ke");
-    line(fmt::format("variable        vb_pe atom mass*{}*{}", num(s.gravity), up));
+    line(fmt::format("variable        vb_pe atom mass*{}*{}", num(s.gravity), height));
     line("compute         vb_pe all reduce sum v_vb_pe");
     line("variable        vb_v2 atom vx*vx+vy*vy+vz*vz");
     line("compute         vb_v2 all reduce ave v_vb_v2");
@@ -631,7 +640,7 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     line(fmt::format("# summed over {} cycle(s) per output.", p.profile_cycles_per_output));
     line(fmt::format("fix             vb_profile all ave/histo {} {} {} 0.0 {} {} {} mode vector "
                      "ave one beyond ignore file {}",
-                     every, repeat, window, num(hhi), hbins, up, lammps_profile_file));
+                     every, repeat, window, num(hhi), hbins, height, lammps_profile_file));
     if (p.frame_interval > 0) {
         const std::int64_t f = p.frame_interval * p.steps_per_cycle;
         line(fmt::format("# Frames at phase zero every {} measured cycles (LAMMPS dump format).",

@@ -138,10 +138,16 @@ void add_dump_bead(Snapshot<Dim>& snap, const double* v, const LammpsPlan& plan)
     snap.mass.push_back(v[11]);
 }
 
-/// The time [s] of a dump's step and the plate there.
+/// Completes a snapshot read from a dump: the time [s] of its step, the plate there, and
+/// positions along periodic axes wrapped into [0, period), as vibrobed's engines give them
+/// (LAMMPS moves an atom back into the box only when it rebuilds its neighbour lists, so a
+/// dump may hold atoms up to half the skin outside).
 template <int Dim>
-void set_dump_time(Snapshot<Dim>& snap, std::int64_t step, const LammpsPlan& plan,
-                   const Scenario& s) {
+void finish_dump_snapshot(Snapshot<Dim>& snap, std::int64_t step, const LammpsPlan& plan,
+                          const Scenario& s) {
+    const PeriodicDomain<Dim> domain = periodic_domain<Dim>(s.box);
+    if (domain.any_periodic())
+        for (auto& r : snap.position) r = domain.wrap(r);
     snap.time = static_cast<double>(step - plan.zero_step) * plan.timestep;
     if (s.box.has_plate()) {
         snap.plate_position = s.drive.position(snap.time);
@@ -186,7 +192,7 @@ Snapshot<Dim> final_snapshot(std::string_view text, const LammpsPlan& plan, cons
     }
     if (static_cast<std::int64_t>(snap.size()) != plan.beads)
         throw InputError(fmt::format("{}: {} beads, the deck has {}", name, snap.size(), plan.beads));
-    set_dump_time(snap, step, plan, s);
+    finish_dump_snapshot(snap, step, plan, s);
     return snap;
 }
 
@@ -231,7 +237,7 @@ frame_snapshots(std::string_view text, const LammpsPlan& plan, const Scenario& s
                 v[11] = final_state.mass[static_cast<std::size_t>(b)];
                 add_dump_bead(snap, v, plan);
             }
-            set_dump_time(snap, step, plan, s);
+            finish_dump_snapshot(snap, step, plan, s);
             out.emplace_back(static_cast<std::size_t>((step - plan.first_sample_step) /
                                                       plan.steps_per_cycle),
                              AnySnapshot{std::move(snap)});

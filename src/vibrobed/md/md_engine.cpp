@@ -104,12 +104,7 @@ MdEngine<Dim>::MdEngine(const Scenario& scenario, const MdOptions& options,
         p.inv_inertia[i] = 1.0 / p.inertia[i];
         p.wall[i] = p.contact.wall(p.mass[i], p.radius[i]);
     }
-    for (int k = 0; k < Dim; ++k) {
-        const bool vertical = (k == Dim - 1);
-        p.domain.periodic[k] = vertical ? scenario.box.periodic_vertical()
-                                        : scenario.box.periodic_sides();
-        p.domain.period[k] = vertical ? scenario.box.height : scenario.box.extent(k);
-    }
+    p.domain = periodic_domain<Dim>(scenario.box);
     shifts_ = image_shifts(p.domain);
     p.skin = options.skin > 0.0 ? options.skin : md_automatic_skin(Dim, scenario.particles.diameter);
     p.rebuild_threshold = 0.5 * p.skin / std::sqrt(static_cast<double>(Dim));

@@ -3,6 +3,7 @@
 // in 1D (a column, no side boundary), 2D (the paper's box of width L) and 3D (a rectangular
 // box of width x depth, or a vertical cylinder of radius R).
 #include "vibrobed/core/error.hpp"
+#include "vibrobed/core/periodic_domain.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -68,6 +69,19 @@ struct Box {
     /// Horizontal coordinate [m] of the cylinder axis, the same along x and y (x = y = R).
     [[nodiscard]] double axis() const { return radius; }
 };
+
+/// The box's periodic axes in Dim dimensions (the last axis vertical): the horizontal axes
+/// with periodic sides, period their extent; the vertical axis with a periodic bottom and
+/// top, period the height H.
+template <int Dim> [[nodiscard]] PeriodicDomain<Dim> periodic_domain(const Box& box) {
+    PeriodicDomain<Dim> d;
+    for (int k = 0; k < Dim; ++k) {
+        const bool vertical = k == Dim - 1;
+        d.periodic[k] = vertical ? box.periodic_vertical() : box.periodic_sides();
+        d.period[k] = vertical ? box.height : box.extent(k);
+    }
+    return d;
+}
 
 /// Problems with the container of a scenario in `dim` dimensions (1, 2 or 3) holding beads
 /// whose largest diameter is max_diameter [m]; each names the key, the value and the rule.
