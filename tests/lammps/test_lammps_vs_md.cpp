@@ -24,6 +24,7 @@
 #include "vibrobed/lammps/lammps_run.hpp"
 #include "vibrobed/md/md_engine.hpp"
 #include "vibrobed/observe/sampler.hpp"
+#include "vibrobed/runner/preflight.hpp"
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
 
@@ -103,7 +104,7 @@ Measurement vibrobed_md(const RunConfig& c) {
     Measurement m;
     with_dimension(c.scenario.dim, [&](auto dc) {
         constexpr int Dim = decltype(dc)::value;
-        const auto init = build_initial_state<Dim>(c.scenario);
+        const auto init = initial_state<Dim>(c); // lattice, random or a state CSV
         MdEngine<Dim> engine(c.scenario, resolved_md_options(c), init);
         m = sample(engine, sampling_plan(c), [](const auto&, std::size_t) {}, [](double) {});
     });
@@ -174,6 +175,14 @@ TEST(LammpsVsMd, PaperBedWithFrictionIsGranHookeHistory) {
     // 9.4 mm with (docs/validation.md), so a dropped tangential force fails here.
     EXPECT_LT(c.md.mean, 0.015);
     EXPECT_LT(c.lammps.mean, 0.015);
+}
+
+TEST(LammpsVsMd, PaperBedHertzIsPairGranularWithTsujiWalls) {
+    // Hertz with Tsuji's damping (pair granular, fix wall/gran granular): the stiffness from
+    // t_c at v_ref = 1 m/s. The walls' damping is what a deck of several `run`s got wrong in
+    // Debian's LAMMPS (the wall's e converted again at each run: the bed heated up until a
+    // bead left the box); the deck is one run, and the codes agree (docs/validation.md).
+    (void)compare("hertz2d", kPaperBed, {"contact.model=\"hertz\""}, 1);
 }
 
 TEST(LammpsVsMd, BoxBed3DOnTwoRanks) {
@@ -248,6 +257,56 @@ TEST(LammpsVsMd, PeriodicGasIsMeasuredInThePrimaryCell) {
             },
             run.result.final_state);
     }
+}
+
+/// A bed that starts from a state CSV (particles.initial = "drop.csv", relative to the
+/// scenario) runs on LAMMPS, and its export is imported again after the file is gone: the
+/// export keeps a copy of it. One bead dropped from 5 mm onto a resting plate, the same
+/// bounces in both codes.
+TEST(LammpsVsMd, StateCsvStartRunsAndImportsWithoutTheFile) {
+    const fs::path dir = work_dir("csv");
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    {
+        std::ofstream f(dir / "drop.csv");
+        f << "x,z,vx,vz,diameter\n0.0025,0.005,0,0,0.001\n";
+    }
+    const char* text = R"(
+seed = 1
+[particles]
+initial = "drop.csv"
+[box]
+width = 5.0e-3
+[drive]
+frequency = 50.0
+acceleration = 0.0
+[contact]
+restitution = 0.9
+wall_restitution = 0.9
+contact_time = 1.0e-5
+[run]
+transient_cycles = 0
+measure_cycles = 10
+samples_per_cycle = 10
+)";
+    const RunConfig md = parse_scenario(text, dir.string(), {"engine=\"md\""});
+    const RunConfig lmp = parse_scenario(text, dir.string(), {"engine=\"lammps\""});
+    const LammpsImport run = run_lammps(lmp, (dir / "lammps").string());
+    EXPECT_TRUE(fs::exists(dir / "lammps" / lammps_state_file));
+    const Measurement a = vibrobed_md(md);
+    const Measurement& b = run.result.measurement;
+    ASSERT_EQ(a.cycles.size(), b.cycles.size());
+    // A dropped bead: both codes bounce it the same way (its first 5 mm fall and bounces
+    // of restitution 0.9); h_cm at phase zero of every cycle within 2% of each other.
+    for (std::size_t k = 0; k < a.cycles.size(); ++k)
+        EXPECT_NEAR(a.cycles[k].com_height, b.cycles[k].com_height,
+                    0.02 * a.cycles[k].com_height)
+            << "cycle " << k;
+    fs::remove(dir / "drop.csv");
+    const LammpsImport again = import_lammps((dir / "lammps").string());
+    EXPECT_EQ(again.result.measurement.samples, b.samples);
+    EXPECT_EQ(again.config.scenario.particles.count, 1U);
+    fs::remove_all(dir);
 }
 
 /// Runs a shell command line; returns its exit status.

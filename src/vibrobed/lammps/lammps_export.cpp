@@ -2,9 +2,12 @@
 
 #include "vibrobed/contact/contact_model.hpp"
 #include "vibrobed/core/dimension.hpp"
+#include "vibrobed/core/hash.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/state_csv.hpp"
 #include "vibrobed/io/summary.hpp"
+#include "vibrobed/io/text_file.hpp"
 #include "vibrobed/io/writers.hpp"
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/scenario/initial_state.hpp"
@@ -16,6 +19,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <set>
 
 namespace vibrobed {
@@ -605,28 +609,44 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     line("thermo_modify   norm no lost error flush yes");
     line(fmt::format("thermo          {}", std::max<std::int64_t>(1, 10 * p.steps_per_cycle)));
     line("");
-    if (p.hold_steps > 0) {
-        line("# The plate rises from -A0 to 0 while the beads wait (no integrator).");
-        line(fmt::format("run             {}", p.hold_steps));
-        line("");
-    }
+    // One `run` from the first step to the last. Between runs LAMMPS initialises every fix
+    // again, and the LAMMPS that Debian 12 ships (7 Jan 2022) then converts a `fix wall/gran
+    // granular ... damping tsuji` coefficient e into Tsuji's alpha(e) once more each time (a
+    // wall restitution of 0.96 becomes 0.15, then 1.04, then 0.08 in successive runs), so a
+    // deck of several runs gave Hertz beds walls of the wrong restitution. The quarter cycle
+    // the beads wait and the transient are therefore part of the same run: the integrator
+    // acts on the group of beads released at vibrobed's t = 0, and the outputs start with
+    // the measurement (the import skips what the fixes write before it).
     line("# vibrobed's t = 0: integrate (velocity Verlet), gravity along -z.");
     const bool disc = model.frictional && dim == 2 && s.particles.inertia_factor == 0.5;
-    line(fmt::format("fix             vb_nve all nve/sphere{}", disc ? " disc" : ""));
+    if (p.hold_steps > 0) {
+        line("# The plate rises from -A0 to 0 while the beads wait: they are integrated from");
+        line(fmt::format("# step {} on (LAMMPS updates a dynamic group between the two half steps of "
+                         "velocity Verlet,", p.zero_step));
+        line("# so the beads start half a step, 1/2 t_MD, before vibrobed's t = 0).");
+        // The group is re-evaluated every `release` steps (a divisor of the release step, so
+        // one update falls on it; a per-step update of every bead would cost as much as a
+        // cheap fix).
+        const std::int64_t release = std::gcd(p.zero_step, p.steps_per_sample);
+        line(fmt::format("variable        vb_released atom step>={}", p.zero_step));
+        line(fmt::format("group           vb_moving dynamic all var vb_released every {}", release));
+        line(fmt::format("fix             vb_nve vb_moving nve/sphere{}", disc ? " disc" : ""));
+    } else {
+        line(fmt::format("fix             vb_nve all nve/sphere{}", disc ? " disc" : ""));
+    }
     if (s.gravity > 0.0)
         line(fmt::format("fix             vb_gravity all gravity {} vector {}", num(s.gravity),
                          dim == 3 ? "0 0 -1" : "0 -1 0"));
     if (dim != 3) line("fix             vb_2d all enforce2d");
-    if (p.transient_cycles > 0) {
-        line(fmt::format("# Transient: {} cycles.", p.transient_cycles));
-        line(fmt::format("run             {}", p.transient_cycles * p.steps_per_cycle));
-    }
     line("");
-    line(fmt::format("# Measurement: {} cycles, {} samples per cycle (every {} steps from step {}).",
-                     p.measure_cycles, p.samples_per_cycle, p.steps_per_sample,
+    line(fmt::format("# Transient: {} cycles; measurement: {} cycles, {} samples per cycle (every "
+                     "{} steps from step {}).",
+                     p.transient_cycles, p.measure_cycles, p.samples_per_cycle, p.steps_per_sample,
                      p.first_sample_step));
     line("# samples.txt columns: step, h_cm [m], E_kin [J], E_pot [J], <v^2> [m^2/s^2],");
     line("# <m |v - v_cm|^2> [J], <I w^2> [J], <w_z> [1/s], <|w|^2> [1/s^2], max height [m].");
+    line(fmt::format("# (Rows before step {} belong to the transient; the import skips them.)",
+                     p.first_sample_step));
     line(fmt::format("fix             vb_samples all ave/time {} 1 {} c_vb_h c_vb_ke c_vb_pe "
                      "c_vb_v2 c_vb_tr c_vb_rot[1] c_vb_rot[2] c_vb_rot[3] c_vb_hmax file {} "
                      "format \" %.17g\"",
@@ -637,7 +657,9 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     const std::int64_t repeat = p.profile_cycles_per_output * (p.profile_all_phases ? p.samples_per_cycle : 1);
     line(fmt::format("# The height profile at {} as a histogram of {} bins over [0, {}) m,",
                      p.profile_all_phases ? "every sample" : "phase zero", hbins, num(hhi)));
-    line(fmt::format("# summed over {} cycle(s) per output.", p.profile_cycles_per_output));
+    line(fmt::format("# summed over {} cycle(s) per output (outputs before step {} are the "
+                     "transient's).",
+                     p.profile_cycles_per_output, p.first_sample_step));
     line(fmt::format("fix             vb_profile all ave/histo {} {} {} 0.0 {} {} {} mode vector "
                      "ave one beyond ignore file {}",
                      every, repeat, window, num(hhi), hbins, height, lammps_profile_file));
@@ -645,14 +667,20 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
         const std::int64_t f = p.frame_interval * p.steps_per_cycle;
         line(fmt::format("# Frames at phase zero every {} measured cycles (LAMMPS dump format).",
                          p.frame_interval));
-        line(fmt::format("variable        vb_next_frame equal {}+(floor((step-{})/{})+1)*{}",
-                         p.first_sample_step, p.first_sample_step, f, f));
+        const bool now = p.first_sample_step == p.start_step;
+        // The first frame is the first sample's (k <= 0 in the transient).
+        line(fmt::format("variable        vb_frame_k equal floor((step-{})/{})+1", p.first_sample_step, f));
+        line(fmt::format("variable        vb_next_frame equal {}+{}*v_vb_frame_k*(v_vb_frame_k>0)",
+                         p.first_sample_step, f));
         line(fmt::format("dump            vb_frames all custom 1 {} id x y z vx vy vz omegax "
                          "omegay omegaz radius",
                          lammps_frames_file));
-        line("dump_modify     vb_frames every v_vb_next_frame first yes sort id format float %.17g");
+        line(fmt::format("dump_modify     vb_frames every v_vb_next_frame first {} sort id format "
+                         "float %.17g",
+                         now ? "yes" : "no"));
     }
-    line(fmt::format("run             {}", p.measure_cycles * p.steps_per_cycle));
+    line(fmt::format("run             {}",
+                     p.hold_steps + (p.transient_cycles + p.measure_cycles) * p.steps_per_cycle));
     line("");
     line(fmt::format("write_dump      all custom {} id x y z vx vy vz omegax omegay omegaz radius "
                      "mass modify sort id format float %.17g",
@@ -666,12 +694,26 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
                      {"scenario", resolved_json(c)},
                      {"derived", derived},
                      {"plan", p}};
+    if (c.initial_file) {
+        deck.initial_state_path = s.particles.initial_file;
+        deck.initial_state_digest = c.initial_file->digest;
+    }
     return deck;
 }
 
 void write_lammps_deck(const LammpsDeck& deck, const std::string& dir) {
     create_directories_durably(dir);
     const std::filesystem::path d(dir);
+    if (!deck.initial_state_path.empty()) {
+        // The state CSV as it was read (its digest is part of the run's identity): copied
+        // byte for byte, and checked, so that the file may change or go once exported.
+        const std::string text =
+            read_text_file(deck.initial_state_path, "particles.initial", max_state_csv_bytes);
+        if (fmt::format("{:016x}", fnv1a64(text)) != deck.initial_state_digest)
+            throw InputError("particles.initial", "\"" + deck.initial_state_path + "\"",
+                             "the file changed after it was read; export again");
+        write_file_atomic((d / lammps_state_file).string(), text);
+    }
     write_file_atomic((d / lammps_data_file).string(), deck.data);
     write_file_atomic((d / lammps_manifest_file).string(), deck.manifest.dump(2) + "\n");
     write_file_atomic((d / lammps_input_file).string(), deck.input);

@@ -85,12 +85,18 @@ struct LammpsDeck {
     std::string data;           ///< initial.data (LAMMPS data file, atom_style sphere)
     nlohmann::json manifest;    ///< vibrobed-lammps.json
     LammpsPlan plan;
+    /// A scenario that starts from a state CSV: that file and its digest (FNV-1a 64). The
+    /// export keeps a copy (initial_state.csv), so that the import needs only the directory.
+    std::string initial_state_path;
+    std::string initial_state_digest;
 };
 
 /// File names inside an export directory.
 inline constexpr const char* lammps_input_file = "in.lammps";
 inline constexpr const char* lammps_data_file = "initial.data";
 inline constexpr const char* lammps_manifest_file = "vibrobed-lammps.json";
+/// The copy of the scenario's state CSV (particles.initial), when it starts from one.
+inline constexpr const char* lammps_state_file = "initial_state.csv";
 /// Written by the LAMMPS run.
 inline constexpr const char* lammps_samples_file = "samples.txt";
 inline constexpr const char* lammps_profile_file = "profile.histo";

@@ -4,6 +4,7 @@
 #include "vibrobed/core/vec.hpp"
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
+#include "vibrobed/io/state_csv.hpp"
 #include "vibrobed/io/trajectory.hpp"
 #include "vibrobed/io/writers.hpp"
 
@@ -248,7 +249,8 @@ frame_snapshots(std::string_view text, const LammpsPlan& plan, const Scenario& s
 
 } // namespace
 
-std::vector<LammpsSample> parse_lammps_samples(std::string_view text, const std::string& name) {
+std::vector<LammpsSample> parse_lammps_samples(std::string_view text, const std::string& name,
+                                               std::int64_t first_step) {
     std::vector<LammpsSample> out;
     const auto ls = lines(text);
     for (std::size_t i = 0; i < ls.size(); ++i) {
@@ -269,13 +271,13 @@ std::vector<LammpsSample> parse_lammps_samples(std::string_view text, const std:
         r.mean_spin = v[6];
         r.mean_square_spin = v[7];
         r.max_height = v[8];
-        out.push_back(r);
+        if (r.step >= first_step) out.push_back(r);
     }
     return out;
 }
 
 LammpsHistogram parse_lammps_histogram(std::string_view text, std::size_t bins,
-                                       const std::string& name) {
+                                       const std::string& name, std::int64_t first_step) {
     LammpsHistogram h;
     h.counts.assign(bins, 0.0);
     const auto ls = lines(text);
@@ -298,6 +300,7 @@ LammpsHistogram parse_lammps_histogram(std::string_view text, std::size_t bins,
         if (n != static_cast<std::int64_t>(bins))
             throw bad(fmt::format("{} bins, the deck asked for {}", n, bins));
         ++i;
+        const bool measured = step >= first_step;
         for (std::size_t b = 0; b < bins; ++b, ++i) {
             if (i >= ls.size()) throw bad("the output ends early");
             const auto g = fields(ls[i]);
@@ -306,8 +309,9 @@ LammpsHistogram parse_lammps_histogram(std::string_view text, std::size_t bins,
             if (g.size() != 4 || !to_int(g[0], index) || !to_double(g[1], coord) ||
                 !to_double(g[2], count) || index != static_cast<std::int64_t>(b) + 1)
                 throw bad(fmt::format("expected bin {}", b + 1));
-            h.counts[b] += count;
+            if (measured) h.counts[b] += count;
         }
+        if (!measured) continue;
         h.total += total;
         h.missing += missing;
         ++h.outputs;
@@ -493,15 +497,24 @@ LammpsImport import_lammps(const std::string& dir) {
                                      (d / lammps_manifest_file).string()));
     run.plan = manifest.at("plan").get<LammpsPlan>();
     run.scenario = manifest.at("scenario");
-    run.config = parse_scenario(scenario_toml(run.scenario), dir);
+    // A state CSV start is read from the export's copy (the original may have moved).
+    std::shared_ptr<const StateFile> state;
+    const std::string initial = run.scenario.contains("particles")
+                                    ? run.scenario["particles"].value("initial", std::string{})
+                                    : std::string{};
+    if (initial.size() > 4 && initial.substr(initial.size() - 4) == ".csv")
+        state = std::make_shared<const StateFile>(read_state_csv(
+            (d / lammps_state_file).string(), run.scenario.value("dimension", 2)));
+    run.config = parse_scenario(scenario_toml(run.scenario), dir, {}, state);
     const LammpsPlan& p = run.plan;
 
     const auto samples =
-        parse_lammps_samples(slurp(d / lammps_samples_file), (d / lammps_samples_file).string());
+        parse_lammps_samples(slurp(d / lammps_samples_file), (d / lammps_samples_file).string(),
+                             p.first_sample_step);
     const auto histogram =
         parse_lammps_histogram(slurp(d / lammps_profile_file),
                                static_cast<std::size_t>(p.profile_bins) << p.profile_doublings,
-                               (d / lammps_profile_file).string());
+                               (d / lammps_profile_file).string(), p.first_sample_step);
     run.log = parse_lammps_log(slurp(d / lammps_log_file, false));
 
     RunResult& r = run.result;

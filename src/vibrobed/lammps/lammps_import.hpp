@@ -34,12 +34,16 @@ struct LammpsSample {
     double max_height = 0.0;          ///< largest bead height [m]
 };
 
-/// The rows of samples.txt (fix ave/time output). name is the file's name in errors.
+/// The rows of samples.txt (fix ave/time output) from step first_step on (the deck's fix
+/// also writes the transient's samples, which are left out). name is the file's name in
+/// errors.
 [[nodiscard]] std::vector<LammpsSample> parse_lammps_samples(std::string_view text,
-                                                             const std::string& name);
+                                                             const std::string& name,
+                                                             std::int64_t first_step = 0);
 
-/// profile.histo (fix ave/histo output) summed over its outputs: counts per bin, the
-/// values outside the range, and the number of outputs.
+/// profile.histo (fix ave/histo output) summed over its outputs that end at step first_step
+/// or later (the measurement's; the transient's are left out): counts per bin, the values
+/// outside the range, and the number of outputs.
 struct LammpsHistogram {
     std::vector<double> counts;
     double missing = 0.0;
@@ -47,7 +51,8 @@ struct LammpsHistogram {
     std::size_t outputs = 0;
 };
 [[nodiscard]] LammpsHistogram parse_lammps_histogram(std::string_view text, std::size_t bins,
-                                                     const std::string& name);
+                                                     const std::string& name,
+                                                     std::int64_t first_step = 0);
 
 /// The sampler's Measurement from LAMMPS's samples and histogram (plan: the deck's).
 /// Throws InputError if the samples are not those the plan asked for (an unfinished run),

@@ -48,7 +48,10 @@ std::string failure_reason(const fs::path& dir) {
         std::istringstream in(read_text(dir / f));
         std::string last;
         for (std::string line; std::getline(in, line);) {
-            if (line.find("ERROR") != std::string::npos) return line;
+            // LAMMPS's own errors start a line ("ERROR: ...", "ERROR on proc N: ..."), and so
+            // do the deck's ("vibrobed: ERROR: ..."); the log also echoes the deck's commands,
+            // whose text may contain the word.
+            if (line.rfind("ERROR", 0) == 0 || line.rfind("vibrobed: ERROR", 0) == 0) return line;
             if (!line.empty()) last = line;
         }
         if (std::string_view(f) == launcher_file && !last.empty()) return last;
@@ -192,8 +195,9 @@ LammpsImport run_lammps(const RunConfig& config, const std::string& work_dir,
     const LammpsDeck deck = make_lammps_deck(config);
     check_lammps_programs(config.lammps);
     const fs::path dir(work_dir);
-    write_lammps_deck(deck, work_dir);
     // Outputs of an earlier run in this directory must not be read as this run's.
+    fs::remove(dir / lammps_state_file);
+    write_lammps_deck(deck, work_dir);
     for (const char* f : {lammps_samples_file, lammps_profile_file, lammps_final_file,
                           lammps_frames_file, lammps_log_file, screen_file, launcher_file})
         fs::remove(dir / f);
