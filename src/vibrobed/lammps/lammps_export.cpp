@@ -610,10 +610,11 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     line(fmt::format("thermo          {}", std::max<std::int64_t>(1, 10 * p.steps_per_cycle)));
     line("");
     // One `run` from the first step to the last. Between runs LAMMPS initialises every fix
-    // again, and the LAMMPS that Debian 12 ships (7 Jan 2022) then converts a `fix wall/gran
-    // granular ... damping tsuji` coefficient e into Tsuji's alpha(e) once more each time (a
-    // wall restitution of 0.96 becomes 0.15, then 1.04, then 0.08 in successive runs), so a
-    // deck of several runs gave Hertz beds walls of the wrong restitution. The quarter cycle
+    // again, and the LAMMPS that Debian 12 ships (29 Sep 2021, update 2) then converts a
+    // `fix wall/gran granular ... damping tsuji` coefficient e into Tsuji's alpha(e) once
+    // more each time (a wall restitution of 0.96 becomes 0.15, then 1.04, then 0.08 in
+    // successive runs), so a deck of several runs gave Hertz beds walls of the wrong
+    // restitution. The quarter cycle
     // the beads wait and the transient are therefore part of the same run: the integrator
     // acts on the group of beads released at vibrobed's t = 0, and the outputs start with
     // the measurement (the import skips what the fixes write before it).
@@ -624,9 +625,9 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
         line(fmt::format("# step {} on (LAMMPS updates a dynamic group between the two half steps of "
                          "velocity Verlet,", p.zero_step));
         line("# so the beads start half a step, 1/2 t_MD, before vibrobed's t = 0).");
-        // The group is re-evaluated every `release` steps (a divisor of the release step, so
-        // one update falls on it; a per-step update of every bead would cost as much as a
-        // cheap fix).
+        // The group is re-evaluated every `release` steps, a divisor of the release step so
+        // that one update falls on it (updated every step, the group doubled the time of a
+        // one-bead run).
         const std::int64_t release = std::gcd(p.zero_step, p.steps_per_sample);
         line(fmt::format("variable        vb_released atom step>={}", p.zero_step));
         line(fmt::format("group           vb_moving dynamic all var vb_released every {}", release));
