@@ -121,6 +121,30 @@ TEST_F(Cli, CheckWarnsOfATimeStepAboveTheTenthOfTheContactTimeBound) {
     EXPECT_NE(r.err.find(" s exceeds t_c/40 = 1.25e-06 s"), std::string::npos) << r.err;
 }
 
+// The ED engine's beads are hard: a Hertz law there contributes only its restitutions, and
+// check and run say so; MD with Hertz and ED with the linear law have no such warning.
+TEST_F(Cli, EventDrivenHertzWarnsThatOnlyTheRestitutionsAreUsed) {
+    const auto sc = write("bed.toml", kSmallBed);
+    const std::string hertz = " --set contact.model='\"hertz\"'";
+    auto r = run("check " + sc.string() + " --engine ed" + hertz);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("warning: contact.model = \"hertz\" with engine = \"ed\""),
+              std::string::npos)
+        << r.err;
+    r = run("check " + sc.string() + " --engine md" + hertz);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("with engine = \"ed\""), std::string::npos) << r.err;
+    r = run("check " + sc.string() + " --engine ed");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("with engine = \"ed\""), std::string::npos) << r.err;
+    r = run("run " + sc.string() + " --engine ed" + hertz +
+            " --set run.transient_cycles=1 --set run.measure_cycles=2 --quiet --out " +
+            (dir_ / "edh").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("the Hertz stiffness and moduli have no effect"), std::string::npos)
+        << r.err;
+}
+
 // A 1D column has no tangential motion: friction and tangential restitution are accepted
 // but named in a warning (check and run alike); a 2D bed with friction has no such warning.
 TEST_F(Cli, OneDimensionalColumnWarnsThatFrictionHasNoEffect) {

@@ -602,6 +602,7 @@ PreflightReport preflight(const RunConfig& c, const ResourceLimits& limits) {
         if (auto w = md_timestep_warning(c, resolved_md_options(c).timestep, speed_bound))
             rep.warnings.push_back(std::move(*w));
     if (auto w = one_dimensional_friction_warning(c)) rep.warnings.push_back(std::move(*w));
+    if (auto w = ed_hertz_warning(c)) rep.warnings.push_back(std::move(*w));
     return rep;
 }
 

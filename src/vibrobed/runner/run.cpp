@@ -214,6 +214,16 @@ std::optional<std::string> one_dimensional_friction_warning(const RunConfig& c) 
                        fmt::join(keys, ", "), keys.size() == 1 ? "has" : "have");
 }
 
+std::optional<std::string> ed_hertz_warning(const RunConfig& c) {
+    if (c.engine != EngineKind::ed || c.scenario.contact.model != NormalLaw::hertz)
+        return std::nullopt;
+    return std::string(
+        "contact.model = \"hertz\" with engine = \"ed\": the event-driven beads are hard, so "
+        "only the restitutions are used (Tsuji's Hertz contacts give the same epsilon at every "
+        "impact speed, which the ED collision rule applies); the Hertz stiffness and moduli "
+        "have no effect");
+}
+
 MdOptions resolved_md_options(const RunConfig& c) {
     MdOptions o = c.md;
     o.threads = c.run.threads.value_or(0);
@@ -307,6 +317,7 @@ void complete_result(const RunConfig& c, std::size_t beads, RunResult& out) {
     out.diagnostics.profile_outside_fraction = out.measurement.profile.outside_fraction();
 
     if (auto w = one_dimensional_friction_warning(c)) out.warnings.push_back(std::move(*w));
+    if (auto w = ed_hertz_warning(c)) out.warnings.push_back(std::move(*w));
     const double d0 = c.scenario.particles.diameter;
     if (out.stats.max_overlap > 0.05 * d0)
         out.warnings.push_back(fmt::format(

@@ -89,6 +89,12 @@ std::optional<std::string> md_timestep_warning(const RunConfig& config, double t
 /// warning.
 std::optional<std::string> one_dimensional_friction_warning(const RunConfig& config);
 
+/// The warning that the event-driven engine takes only the restitutions of a Hertz law
+/// (engine = "ed" with contact.model = "hertz": its beads are hard; Tsuji's damping gives
+/// the same ε at every impact speed, which is what ED's collision rule applies, and the
+/// Hertz stiffness and moduli are not used), or nullopt. Reported like the others.
+std::optional<std::string> ed_hertz_warning(const RunConfig& config);
+
 /// Derived parameters of a configuration, without running (vibrobed check).
 DerivedParameters derived_parameters(const RunConfig& config);
 
