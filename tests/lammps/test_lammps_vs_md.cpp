@@ -296,11 +296,23 @@ samples_per_cycle = 10
     const Measurement a = vibrobed_md(md);
     const Measurement& b = run.result.measurement;
     ASSERT_EQ(a.cycles.size(), b.cycles.size());
-    // A dropped bead: both codes bounce it the same way (its first 5 mm fall and bounces
-    // of restitution 0.9); h_cm at phase zero of every cycle within 2% of each other.
-    for (std::size_t k = 0; k < a.cycles.size(); ++k)
+    ASSERT_GE(b.cycles.size(), 2U);
+    // The bead falls freely from z = 5 mm until it meets the plate at t = sqrt(2 (5 - 0.5)
+    // mm / g) = 30 ms, so at the first two phase-zero samples (t = 0 and T = 20 ms) both
+    // codes give the free fall exactly (velocity Verlet and Gear-5 are exact under a
+    // constant force, and with a resting plate the deck has no quarter cycle of waiting, so
+    // both start at t = 0): a lattice start instead of the file's state would give 0.5 mm.
+    const double g = 9.81, T = 0.02;
+    for (const auto* m : {&a, &b}) {
+        EXPECT_NEAR(m->cycles[0].com_height, 5.0e-3, 1e-12);
+        EXPECT_NEAR(m->cycles[1].com_height, 5.0e-3 - 0.5 * g * T * T, 1e-9);
+    }
+    // Then it bounces with restitution 0.9 in both codes; their restitutions differ by up to
+    // 0.3% per impact (Verlet against Gear-5 at t_c/50, docs/lammps-comparison.md), and the
+    // few bounces of 0.2 s keep every phase-zero height within 5%.
+    for (std::size_t k = 2; k < a.cycles.size(); ++k)
         EXPECT_NEAR(a.cycles[k].com_height, b.cycles[k].com_height,
-                    0.02 * a.cycles[k].com_height)
+                    0.05 * a.cycles[k].com_height)
             << "cycle " << k;
     fs::remove(dir / "drop.csv");
     const LammpsImport again = import_lammps((dir / "lammps").string());

@@ -698,6 +698,7 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     if (c.initial_file) {
         deck.initial_state_path = s.particles.initial_file;
         deck.initial_state_digest = c.initial_file->digest;
+        deck.manifest["initial_state"] = lammps_state_file;
     }
     return deck;
 }

@@ -499,12 +499,9 @@ LammpsImport import_lammps(const std::string& dir) {
     run.scenario = manifest.at("scenario");
     // A state CSV start is read from the export's copy (the original may have moved).
     std::shared_ptr<const StateFile> state;
-    const std::string initial = run.scenario.contains("particles")
-                                    ? run.scenario["particles"].value("initial", std::string{})
-                                    : std::string{};
-    if (initial.size() > 4 && initial.substr(initial.size() - 4) == ".csv")
-        state = std::make_shared<const StateFile>(read_state_csv(
-            (d / lammps_state_file).string(), run.scenario.value("dimension", 2)));
+    if (manifest.contains("initial_state"))
+        state = std::make_shared<const StateFile>(
+            read_state_csv((d / lammps_state_file).string(), run.scenario.value("dimension", 2)));
     run.config = parse_scenario(scenario_toml(run.scenario), dir, {}, state);
     const LammpsPlan& p = run.plan;
 
