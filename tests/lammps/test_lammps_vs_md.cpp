@@ -233,9 +233,8 @@ profile_phases = "all"
 /// Every height a LAMMPS run of a periodic gas reports lies in the primary cell, as
 /// vibrobed's own: LAMMPS moves an atom back into the box only when it rebuilds its
 /// neighbour lists, so without the deck's wrapped height and the import's wrapped positions
-/// a few of the 6000 bead observations fall outside [0, H) (about 20 of them here: the
-/// profile's outside fraction was 3e-4 on examples/free_gas.toml) and h_cm is off by H/N for
-/// each.
+/// some of the 60 000 bead observations (200 samples of 300 beads) fall outside [0, H)
+/// (27 in 2D and 66 in 3D before the fix) and h_cm is off by H/N for each.
 TEST(LammpsVsMd, PeriodicGasIsMeasuredInThePrimaryCell) {
     for (const int dim : {2, 3}) {
         const LammpsImport run = periodic_gas(dim);
@@ -248,11 +247,12 @@ TEST(LammpsVsMd, PeriodicGasIsMeasuredInThePrimaryCell) {
             EXPECT_LT(r.com_height, H);
         }
         std::visit(
-            [&](const auto& s) {
+            [&]<int D>(const Snapshot<D>& s) {
+                const auto domain = periodic_domain<D>(run.config.scenario.box);
                 for (const auto& p : s.position)
-                    for (std::size_t k = 0; k < p.c.size(); ++k) {
+                    for (int k = 0; k < D; ++k) {
                         EXPECT_GE(p[k], 0.0) << dim << "D, axis " << k;
-                        EXPECT_LT(p[k], H) << dim << "D, axis " << k;
+                        EXPECT_LT(p[k], domain.period[k]) << dim << "D, axis " << k;
                     }
             },
             run.result.final_state);
@@ -307,9 +307,11 @@ samples_per_cycle = 10
         EXPECT_NEAR(m->cycles[0].com_height, 5.0e-3, 1e-12);
         EXPECT_NEAR(m->cycles[1].com_height, 5.0e-3 - 0.5 * g * T * T, 1e-9);
     }
-    // Then it bounces with restitution 0.9 in both codes; their restitutions differ by up to
-    // 0.3% per impact (Verlet against Gear-5 at t_c/50, docs/lammps-comparison.md), and the
-    // few bounces of 0.2 s keep every phase-zero height within 5%.
+    // Then it bounces with restitution 0.9 in both codes, which integrate the contacts
+    // differently (velocity Verlet against Gear-5, here at t_c/50), so the heights drift
+    // apart bounce by bounce: at most 1.7% apart over these 0.2 s (measured), checked with a
+    // margin of 5%. (This part only shows that both runs continue alike; the free fall above
+    // is the check of the start.)
     for (std::size_t k = 2; k < a.cycles.size(); ++k)
         EXPECT_NEAR(a.cycles[k].com_height, b.cycles[k].com_height,
                     0.05 * a.cycles[k].com_height)
