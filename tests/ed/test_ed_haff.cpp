@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <vector>
 
@@ -131,6 +132,78 @@ TEST(EdHaff, ElasticCollisionFrequencyIsEnskogs) {
     const double measured =
         2.0 * static_cast<double>(c1 - c0) / static_cast<double>(n_beads) / (100.0 / omega);
     EXPECT_NEAR(measured / omega, 1.0, 0.02);
+}
+
+/// Collisions per bead per unit time of an elastic equilibrium gas of N beads of diameter
+/// sigma at volume (2D: area) fraction phi in a periodic cube (square), no gravity, counted
+/// over 100 mean free times after 20 for the structure to relax, in units of the Enskog frequency
+/// omega_E = 2 n sigma g(sigma) sqrt(pi T/m) (2D) or 4 n sigma^2 g(sigma) sqrt(pi T/m) (3D)
+/// with the contact value g_sigma given.
+template <int Dim>
+double collision_frequency_over_enskog(std::size_t n_beads, double phi, double g_sigma,
+                                       std::uint64_t seed) {
+    const double sigma = 1e-3;
+    const double bead_volume = Dim == 2 ? std::numbers::pi * sigma * sigma / 4.0
+                                        : std::numbers::pi * sigma * sigma * sigma / 6.0;
+    const double side =
+        std::pow(static_cast<double>(n_beads) * bead_volume / phi, 1.0 / Dim);
+    Scenario s;
+    s.dim = Dim;
+    s.seed = seed;
+    s.particles.count = n_beads;
+    s.particles.diameter = sigma;
+    s.particles.initial = InitialPlacement::random;
+    s.particles.initial_velocity = InitialVelocity::random;
+    s.particles.initial_speed = 1.0;
+    s.box.width = side;
+    if (Dim == 3) s.box.depth = side;
+    s.box.height = side;
+    s.box.sides = SideBoundary::periodic;
+    s.box.bottom = BottomBoundary::periodic;
+    s.box.top = TopBoundary::periodic;
+    s.contact = ContactSpec::linear(1.0, 1.0, 0.0);
+    s.gravity = 0.0;
+    const auto init = build_initial_state<Dim>(s);
+    EdOptions o;
+    o.tc_model = false;
+    EdEngine<Dim> e(s, o, init);
+    const double m = init.mass[0];
+    const double n = static_cast<double>(n_beads) / std::pow(side, Dim);
+    double T = 0.0; // m <v_x^2>: the kinetic energy per degree of freedom, times 2
+    for (const auto& v : init.velocity) T += m * norm2(v) / Dim;
+    T /= static_cast<double>(n_beads);
+    const double omega = (Dim == 2 ? 2.0 * n * sigma : 4.0 * n * sigma * sigma) * g_sigma *
+                         std::sqrt(std::numbers::pi * T / m);
+    e.advance_to(20.0 / omega); // the random placement relaxes to the equilibrium structure
+    const auto c0 = e.stats().collisions.pair;
+    e.advance_to(120.0 / omega);
+    const auto c1 = e.stats().collisions.pair;
+    const double measured =
+        2.0 * static_cast<double>(c1 - c0) / static_cast<double>(n_beads) / (100.0 / omega);
+    return measured / omega;
+}
+
+// Dense elastic gases, where a missed or spurious collision would show: the collision
+// frequency is exactly omega_E with the true contact value g(sigma) of the pair correlation
+// (it is the collisional part of the pressure, P = n T (1 + 2^(D-1) phi g(sigma))), so the
+// measured rate tests the engine against the best equations of state. 2D, phi = 0.5:
+// Luding's g(sigma) = (1 - 7 phi/16)/(1 - phi)^2 - phi^3 / (128 (1 - phi)^4) = 3.109 (Phys.
+// Rev. E 63, 042201 (2001); Henderson's form alone gives 3.125, 0.5% more). 3D, phi = 0.35:
+// Carnahan-Starling's g(sigma) = (1 - phi/2)/(1 - phi)^3 = 2.99 (within 0.5% of simulations
+// there). Measured with N = 2000, seeds 1-5 (10^5 collisions each): 2D 0.999-1.004, 3D
+// 1.002-1.006; with N = 1000 and 4000 in 2D 0.997-1.000. Tolerance 1%: the spread over
+// seeds, finite-size effects and the equations of state's own errors are a few tenths.
+TEST(EdHaff, DenseElasticDisksCollideAtTheEnskogRateOfLudingsEquationOfState) {
+    const double phi = 0.5;
+    const double g_sigma = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi)) -
+                           std::pow(phi, 3) / (128.0 * std::pow(1.0 - phi, 4));
+    EXPECT_NEAR(collision_frequency_over_enskog<2>(2000, phi, g_sigma, 3), 1.0, 0.01);
+}
+
+TEST(EdHaff, DenseElasticSpheresCollideAtTheEnskogRateOfCarnahanStarling) {
+    const double phi = 0.35;
+    const double g_sigma = (1.0 - phi / 2.0) / std::pow(1.0 - phi, 3);
+    EXPECT_NEAR(collision_frequency_over_enskog<3>(2000, phi, g_sigma, 3), 1.0, 0.01);
 }
 
 } // namespace
