@@ -109,6 +109,7 @@ endif()
 
 vibrobed_test(test_paper_bed validation validation/test_paper_bed.cpp)
 vibrobed_test(test_md_ed_agreement validation validation/test_md_ed_agreement.cpp)
+vibrobed_test(test_temperature_profile validation validation/test_temperature_profile.cpp)
 vibrobed_test(test_contact_benchmarks validation validation/test_contact_benchmarks.cpp)
 vibrobed_test(test_md_ed_friction validation validation/test_md_ed_friction.cpp)
 vibrobed_test(test_md_ed_agreement_3d validation validation/test_md_ed_agreement_3d.cpp)

@@ -3,6 +3,7 @@
 // and JSON values, the Scenario wrapper, snapshots as numpy arrays, and how a C++ call runs
 // with the GIL released while Ctrl-C still stops it.
 #include "vibrobed/core/cancel.hpp"
+#include "vibrobed/io/profile_table.hpp"
 #include "vibrobed/io/run_config.hpp"
 #include "vibrobed/io/scenario_document.hpp"
 #include "vibrobed/observe/snapshot.hpp"
@@ -25,6 +26,11 @@ namespace py = pybind11;
 nlohmann::json to_json(const py::handle& value);
 /// A JSON value as Python (dict, list, str, int, float, bool, None).
 py::object to_python(const nlohmann::json& value);
+
+/// A profile (io/profile_table.hpp) as a dict of numpy arrays: h [m], rho [1/m],
+/// h_over_hcm, rho_over_rho0, and the temperatures T, T_h, T_z [J], NaN where unknown (a
+/// bin without beads, T_h in 1D, runs on LAMMPS), as load_sweep marks unknown numbers.
+py::dict profile_columns(const ProfileTable& t);
 
 /// vibrobed.Scenario: a scenario document and its interpretation, kept valid: every change
 /// is interpreted at once and undone if it is invalid (InputError -> ScenarioError).

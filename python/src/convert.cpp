@@ -4,6 +4,7 @@
 #include "vibrobed/io/scenario_toml.hpp"
 
 #include <csignal>
+#include <limits>
 #include <fmt/format.h>
 
 namespace vibrobed::python {
@@ -107,6 +108,27 @@ void Interruptible::rethrow_pending() {
     py::error_already_set e = std::move(*pending_);
     pending_.reset();
     throw e;
+}
+
+py::dict profile_columns(const ProfileTable& t) {
+    const auto n = static_cast<py::ssize_t>(t.size());
+    const auto column = [n](const std::vector<double>& v) { return py::array_t<double>(n, v.data()); };
+    const auto unknown_as_nan = [n](const std::vector<std::optional<double>>& v) {
+        py::array_t<double> a(n);
+        for (py::ssize_t k = 0; k < n; ++k)
+            a.mutable_at(k) = v[static_cast<std::size_t>(k)].value_or(
+                std::numeric_limits<double>::quiet_NaN());
+        return a;
+    };
+    py::dict d;
+    d["h"] = column(t.h);
+    d["rho"] = column(t.rho);
+    d["h_over_hcm"] = column(t.h_over_hcm);
+    d["rho_over_rho0"] = column(t.rho_over_rho0);
+    d["T"] = unknown_as_nan(t.T);
+    d["T_h"] = unknown_as_nan(t.T_h);
+    d["T_z"] = unknown_as_nan(t.T_z);
+    return d;
 }
 
 } // namespace vibrobed::python

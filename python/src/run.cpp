@@ -17,16 +17,6 @@
 namespace vibrobed::python {
 namespace {
 
-py::dict profile_columns(const ProfileTable& t) {
-    py::dict d;
-    d["h"] = py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.h.data());
-    d["rho"] = py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.rho.data());
-    d["h_over_hcm"] = py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.h_over_hcm.data());
-    d["rho_over_rho0"] =
-        py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.rho_over_rho0.data());
-    return d;
-}
-
 py::dict timeseries_columns(const Measurement& m) {
     const auto n = static_cast<py::ssize_t>(m.cycles.size());
     py::array_t<std::int64_t> cycle(n), pair(n), wall(n), plate(n);
@@ -219,7 +209,8 @@ plate's mean position.)")
     m.def("density_profile", &density_profile_of, py::arg("snapshot"), py::arg("bins") = 100,
           py::arg("max_height") = py::none(),
           R"(The number-density profile of one snapshot: a dict of numpy arrays h [m] (bin
-centres), rho [1/m] (sum rho dh = 1), h_over_hcm, rho_over_rho0 (rho0 = 1/h_cm), and
+centres), rho [1/m] (sum rho dh = 1), h_over_hcm, rho_over_rho0 (rho0 = 1/h_cm), the
+temperatures T, T_h, T_z [J] of the beads in each bin (NaN where unknown), and
 outside_fraction. bins equal bins over [0, max_height); max_height None: up to the top of
 the highest bead.)");
     m.def("resting_height",

@@ -233,13 +233,7 @@ py::dict load_sweep(const py::object& dir_arg, const py::object& store_arg) {
         }
         summary.append(to_python(summary_to_json(r.summary)));
         params.append(to_python(r.params));
-        const ProfileTable t = parse_profile_csv(r.profile_csv);
-        py::dict p;
-        p["h"] = py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.h.data());
-        p["rho"] = py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.rho.data());
-        p["h_over_hcm"] = py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.h_over_hcm.data());
-        p["rho_over_rho0"] = py::array_t<double>(static_cast<py::ssize_t>(t.size()), t.rho_over_rho0.data());
-        profile.append(p);
+        profile.append(profile_columns(parse_profile_csv(r.profile_csv)));
     }
     py::dict d;
     d["run_id"] = run_id;

@@ -117,7 +117,8 @@ def load_sweep(directory, store=None, as_dataframe=False):
     parameter (e.g. "drive.acceleration"; a run that did not vary it, from another sweep in
     the same store, has its resolved scenario's value there, as ``fit`` reads it), params (dicts), started_at, finished_at, summary
     (the summary.json dicts) and profile (dicts of arrays h, rho, h_over_hcm,
-    rho_over_rho0). Rows are ordered by run id.
+    rho_over_rho0, T, T_h, T_z; the temperatures NaN where unknown, e.g. in runs stored
+    before they were measured). Rows are ordered by run id.
 
     With as_dataframe=True, a pandas DataFrame (pandas is needed only then).
     """

@@ -2,7 +2,7 @@
 final state."""
 import numpy as np
 
-PROFILE_FIELDS = ("h", "rho", "h_over_hcm", "rho_over_rho0")
+PROFILE_FIELDS = ("h", "rho", "h_over_hcm", "rho_over_rho0", "T", "T_h", "T_z")
 TIMESERIES_FIELDS = ("cycle", "time", "h_cm_phase0", "h_cm_cycle_mean", "kinetic_energy",
                      "potential_energy", "pair_collisions", "wall_collisions", "plate_collisions",
                      "max_overlap")
@@ -25,8 +25,9 @@ class Result:
         summary: dict, the same as the run's summary.json (docs/FORMATS.md): h_cm_phase0,
             delta_h, delta_h_error (None when unknown: fewer than 8 measured cycles),
             sigma, ..., "derived", "diagnostics", "scenario", "warnings", "wall_seconds".
-        profile: numpy structured array, fields h [m], rho [1/m], h_over_hcm, rho_over_rho0
-            (profile.csv at full precision).
+        profile: numpy structured array, fields h [m], rho [1/m], h_over_hcm, rho_over_rho0,
+            and the granular temperatures T, T_h (horizontal), T_z (vertical) [J], NaN where
+            unknown (a bin no bead visited; T_h in 1D) (profile.csv at full precision).
         timeseries: numpy structured array, one row per measured cycle at phase zero: cycle,
             time [s], h_cm_phase0 [m], h_cm_cycle_mean [m], kinetic_energy [J],
             potential_energy [J], pair_collisions, wall_collisions, plate_collisions,

@@ -30,7 +30,20 @@ def test_result_arrays_and_files_match_the_cli(bed_file, tmp_path):
     written = json.loads((tmp_path / "py" / "summary.json").read_text())
     assert without_timings(written) == without_timings(expected)
     # Structured arrays at full precision; the CSV files hold 9 significant digits.
-    assert r.profile.dtype.names == ("h", "rho", "h_over_hcm", "rho_over_rho0")
+    assert r.profile.dtype.names == ("h", "rho", "h_over_hcm", "rho_over_rho0", "T", "T_h", "T_z")
+    # Temperatures where at least two beads were seen, NaN (unknown) elsewhere; the CSV's
+    # empty cells are the same bins.
+    prows = [l.split(",") for l in (tmp_path / "cli" / "profile.csv").read_text().splitlines()
+             if l and not l.startswith("#")][1:]
+    assert len(prows) == len(r.profile)
+    for row, rec in zip(prows, r.profile):
+        for name, cell in zip(("T", "T_h", "T_z"), row[4:]):
+            assert (cell == "") == bool(np.isnan(rec[name]))
+            if cell:
+                assert rec[name] >= 0.0 and float(cell) == pytest.approx(rec[name], rel=1e-8)
+    seen = r.profile["rho"] > 0
+    assert np.all(np.isnan(r.profile["T"][~seen]))
+    assert np.count_nonzero(~np.isnan(r.profile["T"])) >= 5
     assert len(r.timeseries) == 12
     rows = list(csv.DictReader(line for line in open(tmp_path / "cli" / "timeseries.csv")
                                if not line.startswith("#")))

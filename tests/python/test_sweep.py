@@ -29,7 +29,8 @@ def test_sweep_load_and_fit_agree_with_the_cli(tmp_path):
         summary = runs["summary"][k]
         assert runs["delta_h"][k] == summary["delta_h"]
         assert runs["drive.acceleration"][k] == runs["params"][k]["drive.acceleration"]
-        assert set(runs["profile"][k]) == {"h", "rho", "h_over_hcm", "rho_over_rho0"}
+        assert set(runs["profile"][k]) == {"h", "rho", "h_over_hcm", "rho_over_rho0", "T", "T_h",
+                                           "T_z"}
     # The 5-cycle run has no error: NaN in the column, None in its summary.
     short = int(np.argmax(np.array(runs["run.measure_cycles"]) == 5))
     assert np.isnan(runs["delta_h_error"][short])

@@ -65,6 +65,52 @@ TEST(DensityProfile, NormalisedAndGrowsWithoutLosingBeads) {
     EXPECT_DOUBLE_EQ(p.outside_fraction(), 0.0);
 }
 
+// The temperature of a bin is sum m (v - u)^2 / (n - 1) per axis, u the bin's mass-weighted
+// mean velocity over all its observations: here by hand for beads of two masses in one bin,
+// the coherent drift u removed, and the same after the range doubles (the moments of
+// merged bins add).
+TEST(DensityProfile, TemperaturePerAxisRemovesTheBinsMeanVelocity) {
+    DensityProfile p(4, 1.0, true);
+    Snapshot<3> s;
+    // Bin 0 (h < 0.25): three observations; bin 1 one; bin 2 none.
+    const double m[] = {1.0, 2.0, 1.0, 3.0};
+    const Vec<3> v[] = {Vec<3>{{1.0, 5.0, -2.0}}, Vec<3>{{3.0, 5.0, 0.0}},
+                        Vec<3>{{-1.0, 5.0, 4.0}}, Vec<3>{{7.0, 7.0, 7.0}}};
+    const double h[] = {0.1, 0.2, 0.05, 0.3};
+    for (int i = 0; i < 4; ++i) {
+        s.position.push_back(Vec<3>{{0.0, 0.0, h[i]}});
+        s.velocity.push_back(v[i]);
+        s.mass.push_back(m[i]);
+    }
+    p.add(s);
+    // Axis 0: u = (1 + 6 - 1)/4 = 1.5; sum m (v-u)^2 = 0.25 + 4.5 + 6.25 = 11, / (3 - 1).
+    // Axis 1: every bead moves with 5: no temperature. Axis 2: u = (-2 + 0 + 4)/4 = 0.5;
+    // 6.25 + 0.5 + 12.25 = 19, / 2.
+    ASSERT_TRUE(p.temperature(0, 0).has_value());
+    EXPECT_NEAR(*p.temperature(0, 0), 5.5, 1e-12);
+    EXPECT_NEAR(*p.temperature(0, 1), 0.0, 1e-12);
+    EXPECT_NEAR(*p.temperature(0, 2), 9.5, 1e-12);
+    EXPECT_FALSE(p.temperature(1, 0).has_value()); // one observation
+    EXPECT_FALSE(p.temperature(2, 0).has_value()); // none
+    EXPECT_FALSE(p.temperature(0, 3).has_value()); // no such axis
+    EXPECT_TRUE(p.consistent());
+    // A bead at h = 1.5 doubles the range: bins 0 and 1 merge (four observations).
+    Snapshot<3> t;
+    t.position = {Vec<3>{{0.0, 0.0, 1.5}}};
+    t.velocity = {Vec<3>{{0.0, 0.0, 0.0}}};
+    t.mass = {1.0};
+    p.add(t);
+    ASSERT_DOUBLE_EQ(p.max_height(), 2.0);
+    // Axis 0 over the four: u = (6 + 21)/7; sum m v^2 = 1 + 18 + 1 + 147 = 167.
+    const double u = 27.0 / 7.0;
+    EXPECT_NEAR(*p.temperature(0, 0), (167.0 - 7.0 * u * u) / 3.0, 1e-12);
+    // A profile histogrammed elsewhere has no velocities.
+    const auto q = DensityProfile::from_counts({3.0, 1.0}, 1.0, 4.0, 0.0);
+    EXPECT_FALSE(q.has_velocities());
+    EXPECT_FALSE(q.temperature(0, 0).has_value());
+    EXPECT_TRUE(q.consistent());
+}
+
 namespace {
 /// A fake engine with a prescribed h(t) = 1 + sin(2 pi t) for checking the protocol.
 struct FakeEngine {

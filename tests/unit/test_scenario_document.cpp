@@ -101,7 +101,11 @@ TEST(ProfileTable, ReadsBackWhatProfileCsvWrites) {
     Measurement m;
     m.profile = DensityProfile(4, 0.004, true);
     Snapshot<2> s;
-    for (double h : {0.0005, 0.0015, 0.0016, 0.0035}) s.position.push_back(Vec<2>{{0.0, h}});
+    for (double h : {0.0005, 0.0015, 0.0016, 0.0035}) {
+        s.position.push_back(Vec<2>{{0.0, h}});
+        s.velocity.push_back(Vec<2>{{10.0 * h, -h}});
+        s.mass.push_back(2.0);
+    }
     m.profile.add(s);
     m.com_height_phase0.mean = 0.0018;
     const std::string csv = profile_csv(m, nlohmann::json{{"engine", "md"}, {"seed", 1}});
@@ -120,4 +124,28 @@ TEST(ProfileTable, ReadsBackWhatProfileCsvWrites) {
     EXPECT_THROW((void)parse_profile_csv("# c\nx,y\n1,2\n"), InputError);
     EXPECT_THROW((void)parse_profile_csv("h,rho,h_over_hcm,rho_over_rho0\n1,2,3\n"), InputError);
     EXPECT_THROW((void)parse_profile_csv("h,rho,h_over_hcm,rho_over_rho0\n1,2,3,x\n"), InputError);
+    // Temperatures: only bin 1 holds two beads; the other bins' cells are empty and read back
+    // unknown.
+    for (std::size_t k = 0; k < 4; ++k) {
+        EXPECT_EQ(read.T_z[k].has_value(), k == 1) << k;
+        EXPECT_EQ(read.T_h[k].has_value(), k == 1) << k;
+    }
+    // (v_z = -h: 2 ((0.0015 - u)^2 + (0.0016 - u)^2) / 1 with u their mean)
+    EXPECT_NEAR(*read.T_z[1], 2.0 * 2.0 * 0.00005 * 0.00005, 1e-15);
+    EXPECT_NEAR(*read.T[1], 0.5 * (*read.T_h[1] + *read.T_z[1]), 1e-15);
+    // Profiles written before the temperatures (four columns) are read with them unknown.
+    const ProfileTable old = parse_profile_csv("# c\nh,rho,h_over_hcm,rho_over_rho0\n1,2,3,4\n");
+    ASSERT_EQ(old.size(), 1u);
+    EXPECT_FALSE(old.T[0].has_value());
+    const ProfileTable seven =
+        parse_profile_csv("h,rho,h_over_hcm,rho_over_rho0,T,T_h,T_z\n1,2,3,4,5,,7\n");
+    EXPECT_DOUBLE_EQ(*seven.T[0], 5.0);
+    EXPECT_FALSE(seven.T_h[0].has_value());
+    EXPECT_DOUBLE_EQ(*seven.T_z[0], 7.0);
+    EXPECT_THROW((void)parse_profile_csv("h,rho,h_over_hcm,rho_over_rho0,T,T_h,T_z\n1,2,3,4,5,6\n"),
+                 InputError);
+    EXPECT_THROW((void)parse_profile_csv("h,rho,h_over_hcm,rho_over_rho0,T,T_h,T_z\n1,2,3,4,x,,7\n"),
+                 InputError);
+    EXPECT_THROW((void)parse_profile_csv("h,rho,h_over_hcm,rho_over_rho0,T,T_h,T_z\n1,2,,4,,,\n"),
+                 InputError);
 }

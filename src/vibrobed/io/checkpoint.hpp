@@ -41,7 +41,7 @@ namespace vibrobed {
 /// overlaps.
 /// 3: EdState's per-bead bookkeeping in one record per bead (aux: cell, last partner, TC time,
 /// mass) and its two events per bead in one record (events: inter, cross).
-inline constexpr std::uint32_t checkpoint_format_version = 3;
+inline constexpr std::uint32_t checkpoint_format_version = 4;
 
 namespace checkpoint {
 

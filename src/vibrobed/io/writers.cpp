@@ -171,11 +171,16 @@ std::string profile_csv(const Measurement& m, const nlohmann::json& scenario) {
     const double hcm = m.com_height_phase0.mean;
     out += fmt::format("# h_cm = {:.17g} m (phase zero); rho0 = 1/h_cm; outside_fraction = {:.6g}\n",
                        hcm, m.profile.outside_fraction());
-    out += "h,rho,h_over_hcm,rho_over_rho0\n";
+    out += "h,rho,h_over_hcm,rho_over_rho0,T,T_h,T_z\n";
     const ProfileTable t = profile_table(m);
+    // Unknown temperatures (no bead in the bin, no horizontal axis, LAMMPS runs) are empty.
+    const auto cell = [](const std::optional<double>& x) {
+        return x ? fmt::format("{:.9g}", *x) : std::string();
+    };
     for (std::size_t k = 0; k < t.size(); ++k)
-        out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g}\n", t.h[k], t.rho[k], t.h_over_hcm[k],
-                           t.rho_over_rho0[k]);
+        out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{},{},{}\n", t.h[k], t.rho[k],
+                           t.h_over_hcm[k], t.rho_over_rho0[k], cell(t.T[k]), cell(t.T_h[k]),
+                           cell(t.T_z[k]));
     return out;
 }
 

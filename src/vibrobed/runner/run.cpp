@@ -345,9 +345,9 @@ using Clock = std::chrono::steady_clock;
 
 /// The measurement's accumulators from a checkpoint, checked against the run's sampling
 /// plan: the density profile needs bins and a finite positive range (it is indexed and
-/// scaled by them), and the counts of samples, cycles and series must be those the sampler
-/// leaves after next_sample samples (a damaged or foreign file would otherwise give wrong
-/// averages silently). Sums must be finite.
+/// scaled by them) and velocity moments of its size, and the counts of samples, cycles and
+/// series must be those the sampler leaves after next_sample samples (a damaged or foreign
+/// file would otherwise give wrong averages silently). Sums must be finite.
 void check_restored_sampler(const std::string& where, const SamplerState& st,
                             const SamplingPlan& plan) {
     const auto bad = [&](const std::string& what) {
@@ -356,6 +356,8 @@ void check_restored_sampler(const std::string& where, const SamplerState& st,
     const auto& p = st.profile;
     if (p.bins() == 0 || !(p.max_height() > 0.0 && std::isfinite(p.max_height())))
         throw bad(fmt::format("the profile has {} bins up to {} m", p.bins(), p.max_height()));
+    if (!p.consistent())
+        throw bad(fmt::format("the profile's velocity moments do not fit its {} bins", p.bins()));
     const std::uint64_t per = plan.samples_per_cycle;
     const std::uint64_t k = st.next_sample;
     if (!st.measuring && (k != 0 || st.samples != 0 || !st.cycles.empty() ||
