@@ -537,6 +537,18 @@ TEST_F(Checkpoint, InconsistentMdStatesBehindAValidChecksumAreRefused) {
         {"time step", [](P& p) { p.timestep = -1.0; }},
         {"profile", [](P& p) { p.sampler.profile = DensityProfile::from_counts({}, 0.02, 0.0, 0.0); }},
         {"profile", [](P& p) { p.sampler.profile = DensityProfile::from_counts({1.0, 2.0}, 0.0, 3.0, 0.0); }},
+        {"velocity moments", [](P& p) {
+             DensityProfile::fields(p.sampler.profile, [](std::string_view name, auto& v) {
+                 if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::vector<double>>)
+                     if (name == "moment2" && !v.empty()) v[0] = -1.0;
+             });
+         }},
+        {"velocity moments", [](P& p) {
+             DensityProfile::fields(p.sampler.profile, [](std::string_view name, auto& v) {
+                 if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::vector<double>>)
+                     if (name == "mass") v.pop_back();
+             });
+         }},
         {"h0_series", [](P& p) { p.sampler.h0_series.pop_back(); }},
         {"cycles", [](P& p) { p.sampler.cycles.push_back({}); }},
         {"samples", [](P& p) { p.sampler.samples += 1; }},

@@ -6,7 +6,7 @@
 #include "vibrobed/observe/snapshot.hpp"
 
 #include <algorithm>
-#include <array>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -107,15 +107,21 @@ class DensityProfile {
     /// The profile carries velocity moments (false for from_counts).
     [[nodiscard]] bool has_velocities() const { return !mass_.empty(); }
     /// The moment arrays fit the histogram (a restored checkpoint is checked with this):
-    /// none, or one mass and kAxes momenta and second moments per bin, and a dimension of at
-    /// most kAxes.
+    /// none, or one mass and kAxes momenta and second moments per bin, all finite, masses
+    /// and second moments not negative; and a dimension of at most kAxes.
     [[nodiscard]] bool consistent() const {
         const std::size_t n = counts_.size();
         const bool sizes = mass_.empty()
                                ? momentum_.empty() && moment2_.empty()
                                : mass_.size() == n && momentum_.size() == kAxes * n &&
                                      moment2_.size() == kAxes * n;
-        return sizes && dim_ >= 0 && dim_ <= static_cast<int>(kAxes);
+        const auto usable = [](const std::vector<double>& v, bool signed_values) {
+            return std::all_of(v.begin(), v.end(), [&](double x) {
+                return std::isfinite(x) && (signed_values || x >= 0.0);
+            });
+        };
+        return sizes && dim_ >= 0 && dim_ <= static_cast<int>(kAxes) && usable(mass_, false) &&
+               usable(momentum_, true) && usable(moment2_, false);
     }
 
     /// Fraction of bead observations outside [0, max_height) (dimensionless).

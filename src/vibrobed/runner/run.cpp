@@ -357,7 +357,9 @@ void check_restored_sampler(const std::string& where, const SamplerState& st,
     if (p.bins() == 0 || !(p.max_height() > 0.0 && std::isfinite(p.max_height())))
         throw bad(fmt::format("the profile has {} bins up to {} m", p.bins(), p.max_height()));
     if (!p.consistent())
-        throw bad(fmt::format("the profile's velocity moments do not fit its {} bins", p.bins()));
+        throw bad(fmt::format("the profile's velocity moments do not fit its {} bins, or are "
+                              "negative or not finite",
+                              p.bins()));
     const std::uint64_t per = plan.samples_per_cycle;
     const std::uint64_t k = st.next_sample;
     if (!st.measuring && (k != 0 || st.samples != 0 || !st.cycles.empty() ||
