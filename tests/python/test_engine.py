@@ -60,6 +60,24 @@ def test_energies_and_observables_of_a_snapshot(bed_file):
     dh = p["h"][1] - p["h"][0]
     assert np.sum(p["rho"]) * dh == pytest.approx(1.0)  # sum rho dh = 1
     assert p["outside_fraction"] == 0.0
+    # The temperatures of one snapshot, by hand: in each bin with two or more beads,
+    # sum m (v - u)^2 / (n - 1) per axis with u the bin's mass-weighted mean velocity.
+    top = np.max(s.positions[:, 1] + 0.5 * s.diameters) * (1.0 + 1e-12)
+    k = np.minimum((s.positions[:, 1] / (top / 10)).astype(int), 9)
+    checked = 0
+    for b in range(10):
+        sel = k == b
+        if np.count_nonzero(sel) < 2:
+            assert np.isnan(p["T_z"][b]) and np.isnan(p["T_h"][b])
+            continue
+        mm, v = m[sel], s.velocities[sel]
+        u = np.sum(mm[:, None] * v, axis=0) / np.sum(mm)
+        t = np.sum(mm[:, None] * (v - u) ** 2, axis=0) / (np.count_nonzero(sel) - 1)
+        assert p["T_h"][b] == pytest.approx(t[0], rel=1e-9, abs=1e-300)
+        assert p["T_z"][b] == pytest.approx(t[1], rel=1e-9, abs=1e-300)
+        assert p["T"][b] == pytest.approx(0.5 * (t[0] + t[1]), rel=1e-9, abs=1e-300)
+        checked += 1
+    assert checked >= 2
     # Eq. 14 for the lattice start (N = 20, n_b = 7.5).
     at_rest = vibrobed.Engine(bed_file).snapshot()
     assert vibrobed.h_cm(at_rest) == pytest.approx(vibrobed.resting_height(20, 7.5, 1e-3),
