@@ -28,6 +28,15 @@ def test_fig2b_script_sweeps_fits_and_draws(tmp_path):
     assert "md: slope" in out and "ed: slope" in out
 
 
+def test_temperature_profile_script_draws_both_engines(tmp_path):
+    out = run_script("temperature_profile.py", tmp_path, "--cycles", "20", "60")
+    assert (tmp_path / "temperature_profile.png").stat().st_size > 10000
+    # Next to the vibrating plate the vertical temperature exceeds the horizontal one.
+    for engine in ("md", "ed"):
+        line = next(l for l in out.splitlines() if l.startswith(engine + ":"))
+        assert float(line.split()[-1]) > 1.2, line
+
+
 def test_animation_script_writes_a_gif(tmp_path):
     run_script("animate_bed.py", tmp_path, "--cycles", "1", "--frames-per-cycle", "4")
     gif = (tmp_path / "bed.gif").read_bytes()
