@@ -29,7 +29,7 @@ py::object to_python(const nlohmann::json& value);
 
 /// A profile (io/profile_table.hpp) as a dict of numpy arrays: h [m], rho [1/m],
 /// h_over_hcm, rho_over_rho0, and the temperatures T, T_h, T_z [J], NaN where unknown (a
-/// bin without beads, T_h in 1D, runs on LAMMPS), as load_sweep marks unknown numbers.
+/// bin with fewer than two beads seen, T_h in 1D), as load_sweep marks unknown numbers.
 py::dict profile_columns(const ProfileTable& t);
 
 /// vibrobed.Scenario: a scenario document and its interpretation, kept valid: every change

@@ -386,6 +386,11 @@ template <int Dim> void import_matches_sampler(bool all_phases) {
     LammpsHistogram h;
     const std::size_t fine = static_cast<std::size_t>(p.profile_bins) << p.profile_doublings;
     h.counts.assign(fine, 0.0);
+    // The deck's weighted histograms (m, m v_a, m v_a^2) of the same heights.
+    LammpsMoments mom;
+    mom.mass.counts.assign(fine, 0.0);
+    mom.momentum.assign(Dim, mom.mass);
+    mom.moment2.assign(Dim, mom.mass);
     const std::int64_t n = p.measure_cycles * p.samples_per_cycle;
     for (std::int64_t k = 0; k <= n; ++k) {
         // The sampler's instants, to the bit.
@@ -410,15 +415,29 @@ template <int Dim> void import_matches_sampler(bool all_phases) {
         for (const auto& x : s.position) r.max_height = std::max(r.max_height, x.z());
         rows.push_back(r);
         if (k < n && (k % 4 == 0 || all_phases))
-            for (const auto& x : s.position) {
+            for (std::size_t i = 0; i < s.size(); ++i) {
+                const auto& x = s.position[i];
                 const double bin = x.z() * static_cast<double>(fine) /
                                    std::ldexp(p.profile_initial_height, p.profile_doublings);
-                if (x.z() < 0.0) h.missing += 1.0;
-                else h.counts[static_cast<std::size_t>(bin)] += 1.0;
+                if (x.z() < 0.0) {
+                    h.missing += 1.0;
+                    continue;
+                }
+                const auto b = static_cast<std::size_t>(bin);
+                h.counts[b] += 1.0;
+                mom.mass.counts[b] += s.mass[i];
+                for (int a = 0; a < Dim; ++a) {
+                    mom.momentum[a].counts[b] += s.mass[i] * s.velocity[i][a];
+                    mom.moment2[a].counts[b] += s.mass[i] * s.velocity[i][a] * s.velocity[i][a];
+                }
             }
     }
     h.outputs = 4;
-    const Measurement b = lammps_measurement(p, rows, h);
+    mom.mass.outputs = 4;
+    for (int a = 0; a < Dim; ++a) mom.momentum[a].outputs = mom.moment2[a].outputs = 4;
+    const Measurement b = lammps_measurement(p, rows, h, &mom);
+    // Without the moments (a deck written before them) the profile has no temperatures.
+    EXPECT_FALSE(lammps_measurement(p, rows, h).profile.has_velocities());
     EXPECT_EQ(b.samples, a.samples);
     EXPECT_EQ(b.com_height_phase0.mean, a.com_height_phase0.mean);
     EXPECT_EQ(b.com_height_phase0.error, a.com_height_phase0.error);
@@ -449,6 +468,17 @@ template <int Dim> void import_matches_sampler(bool all_phases) {
     for (std::size_t k = 0; k < a.profile.bins(); ++k)
         EXPECT_EQ(b.profile.density(k), a.profile.density(k)) << k;
     if (all_phases) EXPECT_GT(a.profile.outside_fraction(), 0.0);
+    // And the same temperatures, to rounding (the sums are taken in another order).
+    int known = 0;
+    for (std::size_t k = 0; k < a.profile.bins(); ++k)
+        for (int ax = 0; ax < Dim; ++ax) {
+            const auto ta = a.profile.temperature(k, ax), tb = b.profile.temperature(k, ax);
+            ASSERT_EQ(ta.has_value(), tb.has_value()) << k << " " << ax;
+            if (!ta) continue;
+            EXPECT_NEAR(*tb, *ta, 1e-9 * *ta + 1e-300) << k << " " << ax;
+            ++known;
+        }
+    EXPECT_GT(known, 0);
 }
 
 TEST(LammpsImport, MeasurementEqualsTheSamplersOnTheSameSnapshots2D) {

@@ -121,6 +121,18 @@ struct Compared {
     BlockEstimate md, lammps;
 };
 
+/// The bed's temperature along axis a [J]: the profile's T_a averaged over its bins with the
+/// observations as weights (0 when no bin has one).
+double bed_temperature(const DensityProfile& p, int a) {
+    double sum = 0.0, w = 0.0;
+    for (std::size_t k = 0; k < p.bins(); ++k)
+        if (const auto t = p.temperature(k, a)) {
+            sum += p.density(k) * *t;
+            w += p.density(k);
+        }
+    return w > 0.0 ? sum / w : 0.0;
+}
+
 /// Runs the bed in both codes (LAMMPS with `ranks` MPI ranks) and checks the agreement.
 Compared compare(const std::string& name, const char* text,
                  const std::vector<std::string>& sets, std::size_t ranks) {
@@ -149,6 +161,23 @@ Compared compare(const std::string& name, const char* text,
     EXPECT_LE(std::abs(out.md.mean - out.lammps.mean), tolerance)
         << name << ": h_cm at phase zero, vibrobed " << out.md.mean << " +- " << *out.md.error
         << " m, LAMMPS " << out.lammps.mean << " +- " << *out.lammps.error << " m";
+    // The temperature profile comes through the import too (the deck's weighted histograms):
+    // the bed's horizontal and vertical temperatures agree within 25%. A margin, not a
+    // statistical bound: in these short runs the bed's temperature moves with its height
+    // (paper2d, 40 cycles: T_z 15% apart while h_cm is 2.1 combined errors apart; the other
+    // beds within 8%; 1000 cycles of the Fig. 2(b) bed agree within 5% slab by slab,
+    // docs/validation.md). It catches a swapped axis (T_z/T_h is 1.25 to 2 on these beds) or
+    // a wrong weight (no mass: a factor 10^6). The import's arithmetic is checked exactly
+    // against the sampler in test_lammps_export.
+    EXPECT_TRUE(b.profile.has_velocities()) << name;
+    for (int axis : {0, md.scenario.dim - 1}) {
+        const double ta = bed_temperature(a.profile, axis), tb = bed_temperature(b.profile, axis);
+        std::cout << fmt::format("{}: bed temperature along axis {}: vibrobed MD {:.4e} J, "
+                                 "LAMMPS {:.4e} J\n",
+                                 name, axis, ta, tb);
+        EXPECT_GT(ta, 0.0);
+        EXPECT_NEAR(tb / ta, 1.0, 0.25) << name << " axis " << axis;
+    }
     // For docs/validation.md (ctest -V shows it).
     std::cout << fmt::format("{}: h_cm(phase 0) vibrobed MD {:.4e} +- {:.1e} m, LAMMPS ({} "
                              "rank{}) {:.4e} +- {:.1e} m, difference {:.2f} combined errors, "

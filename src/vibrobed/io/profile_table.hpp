@@ -22,9 +22,9 @@ struct ProfileTable {
     std::vector<double> rho_over_rho0;
     /// Granular temperature [J] per degree of freedom in the bin: T, the mean over all axes;
     /// T_h over the horizontal axes (unknown in 1D); T_z the vertical one
-    /// (DensityProfile::temperature). Unknown (nullopt) where no bead was seen, for runs
-    /// without velocities in the profile (LAMMPS imports) and in profiles written before
-    /// the temperatures were.
+    /// (DensityProfile::temperature). Unknown (nullopt) where fewer than two beads were
+    /// seen, for profiles without velocities (imports of LAMMPS decks exported before the
+    /// moments) and in profile.csv files written before the temperatures were.
     std::vector<std::optional<double>> T, T_h, T_z;
     [[nodiscard]] std::size_t size() const { return h.size(); }
 };

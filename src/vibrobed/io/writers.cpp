@@ -173,7 +173,8 @@ std::string profile_csv(const Measurement& m, const nlohmann::json& scenario) {
                        hcm, m.profile.outside_fraction());
     out += "h,rho,h_over_hcm,rho_over_rho0,T,T_h,T_z\n";
     const ProfileTable t = profile_table(m);
-    // Unknown temperatures (no bead in the bin, no horizontal axis, LAMMPS runs) are empty.
+    // Unknown temperatures (fewer than two beads in the bin, no horizontal axis, a profile
+    // without velocities) are empty.
     const auto cell = [](const std::optional<double>& x) {
         return x ? fmt::format("{:.9g}", *x) : std::string();
     };

@@ -261,6 +261,7 @@ void to_json(nlohmann::json& j, const LammpsPlan& p) {
          {"profile_doublings", p.profile_doublings},
          {"profile_all_phases", p.profile_all_phases},
          {"profile_cycles_per_output", p.profile_cycles_per_output},
+         {"profile_moments", p.profile_moments},
          {"beads", p.beads},
          {"gravity", p.gravity},
          {"inertia_factor", p.inertia_factor},
@@ -295,12 +296,33 @@ void from_json(const nlohmann::json& j, LammpsPlan& p) {
     get("profile_doublings", p.profile_doublings);
     get("profile_all_phases", p.profile_all_phases);
     get("profile_cycles_per_output", p.profile_cycles_per_output);
+    // Manifests of decks written before the moments have no such key: no temperatures.
+    p.profile_moments = j.contains("profile_moments");
+    if (p.profile_moments) get("profile_moments", p.profile_moments);
     get("beads", p.beads);
     get("gravity", p.gravity);
     get("inertia_factor", p.inertia_factor);
     get("horizontal_offset", p.horizontal_offset);
     get("frame_interval", p.frame_interval);
     get("timestep_over_contact_time", p.timestep_over_contact_time);
+}
+
+namespace {
+/// LAMMPS's velocity components of vibrobed's axes 0 .. dim - 1.
+std::vector<std::string> lammps_velocity_components(int dim) {
+    if (dim == 1) return {"vy"};
+    if (dim == 2) return {"vx", "vy"};
+    return {"vx", "vy", "vz"};
+}
+} // namespace
+
+std::vector<std::string> lammps_moment_files(int dim) {
+    std::vector<std::string> out{"profile_m.histo"};
+    for (const auto& v : lammps_velocity_components(dim)) {
+        out.push_back(fmt::format("profile_m_{}.histo", v));
+        out.push_back(fmt::format("profile_m_{}2.histo", v));
+    }
+    return out;
 }
 
 double lammps_tsuji_alpha(double e) {
@@ -423,6 +445,7 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     const std::int64_t per_cycle = p.profile_all_phases ? p.samples_per_cycle : 1;
     p.profile_cycles_per_output =
         profile_cycles_per_output(p.measure_cycles, p.beads, per_cycle, p.steps_per_cycle);
+    p.profile_moments = true;
     p.frame_interval = static_cast<std::int64_t>(c.output.snapshot_interval);
 
     // Step numbers: the first sample s0 = start + hold + transient cycles must satisfy
@@ -664,6 +687,23 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     line(fmt::format("fix             vb_profile all ave/histo {} {} {} 0.0 {} {} {} mode vector "
                      "ave one beyond ignore file {}",
                      every, repeat, window, num(hhi), hbins, height, lammps_profile_file));
+    // The temperature profile: the same histogram weighted by m, m v_a and m v_a^2.
+    line("# The same bins weighted by m, m v and m v^2 per velocity component (the temperature");
+    line("# profile; LAMMPS prints these sums to 6 significant digits).");
+    {
+        const auto files = lammps_moment_files(p.dim);
+        std::vector<std::string> weights{"mass"};
+        for (const auto& v : lammps_velocity_components(p.dim)) {
+            weights.push_back(fmt::format("mass*{}", v));
+            weights.push_back(fmt::format("mass*{0}*{0}", v));
+        }
+        for (std::size_t k = 0; k < files.size(); ++k) {
+            line(fmt::format("variable        vb_moment{} atom {}", k, weights[k]));
+            line(fmt::format("fix             vb_moment{} all ave/histo/weight {} {} {} 0.0 {} {} "
+                             "{} v_vb_moment{} mode vector ave one beyond ignore file {}",
+                             k, every, repeat, window, num(hhi), hbins, height, k, files[k]));
+        }
+    }
     if (p.frame_interval > 0) {
         const std::int64_t f = p.frame_interval * p.steps_per_cycle;
         line(fmt::format("# Frames at phase zero every {} measured cycles (LAMMPS dump format).",

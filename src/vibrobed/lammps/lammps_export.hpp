@@ -58,6 +58,10 @@ struct LammpsPlan {
     /// Measured cycles per histogram output (a divisor of measure_cycles keeping the counts
     /// of one output below 10^6, which LAMMPS prints exactly).
     std::int64_t profile_cycles_per_output = 1;
+    /// The deck also writes the profile's mass and velocity moments per fine bin
+    /// (lammps_moment_files), from which the import builds the temperature profile; false in
+    /// manifests of decks written before it did.
+    bool profile_moments = false;
     /// Beads N, the gravity g [m/s^2], the inertia factor q.
     std::int64_t beads = 0;
     double gravity = 0.0;
@@ -103,6 +107,11 @@ inline constexpr const char* lammps_profile_file = "profile.histo";
 inline constexpr const char* lammps_final_file = "final.dump";
 inline constexpr const char* lammps_frames_file = "frames.dump";
 inline constexpr const char* lammps_log_file = "log.lammps";
+/// The profile's moments (fix ave/histo/weight outputs, weights m, m v_a and m v_a^2 of
+/// each of vibrobed's dim axes a), in the order mass, then momentum and second moment of
+/// axis 0, 1, ...: "profile_m.histo", "profile_m_vx.histo", "profile_m_vx2.histo", ...
+/// (LAMMPS's velocity component names: vibrobed's 1D column is LAMMPS's y).
+[[nodiscard]] std::vector<std::string> lammps_moment_files(int dim);
 
 /// What LAMMPS cannot express in this configuration, each an InputError naming the key,
 /// the value and the reason; empty when it can be exported. The configuration must be

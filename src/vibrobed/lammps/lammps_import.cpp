@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <optional>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -320,7 +321,7 @@ LammpsHistogram parse_lammps_histogram(std::string_view text, std::size_t bins,
 }
 
 Measurement lammps_measurement(const LammpsPlan& plan, const std::vector<LammpsSample>& rows,
-                               const LammpsHistogram& histogram) {
+                               const LammpsHistogram& histogram, const LammpsMoments* moments) {
     const std::int64_t S = plan.samples_per_cycle;
     const std::int64_t M = plan.measure_cycles;
     const std::int64_t n_samples = M * S;
@@ -435,9 +436,45 @@ Measurement lammps_measurement(const LammpsPlan& plan, const std::vector<LammpsS
     const std::size_t group = std::size_t{1} << d;
     for (std::size_t i = 0; i < histogram.counts.size(); ++i)
         counts[std::min(i / group, B - 1)] += histogram.counts[i];
-    m.profile = DensityProfile::from_counts(std::move(counts),
-                                            std::ldexp(plan.profile_initial_height, d), expected,
-                                            histogram.missing);
+    const double range = std::ldexp(plan.profile_initial_height, d);
+    if (!moments) {
+        m.profile = DensityProfile::from_counts(std::move(counts), range, expected,
+                                                histogram.missing);
+        return m;
+    }
+    // The moments merge into the same bins.
+    const auto dim = static_cast<std::size_t>(plan.dim);
+    if (moments->momentum.size() != dim || moments->moment2.size() != dim)
+        throw InputError(fmt::format("LAMMPS profile moments: {} and {} axes for a {}D bed",
+                                     moments->momentum.size(), moments->moment2.size(), dim));
+    constexpr std::size_t A = DensityProfile::kAxes;
+    std::vector<double> mass(B, 0.0), momentum(A * B, 0.0), moment2(A * B, 0.0);
+    const auto merge = [&](const LammpsHistogram& h, std::vector<double>& into, std::size_t stride,
+                           std::size_t axis) {
+        if (h.counts.size() != histogram.counts.size() || h.outputs != histogram.outputs)
+            throw InputError(fmt::format("LAMMPS profile moments: {} bins in {} outputs, the "
+                                         "profile has {} in {}",
+                                         h.counts.size(), h.outputs, histogram.counts.size(),
+                                         histogram.outputs));
+        for (std::size_t i = 0; i < h.counts.size(); ++i)
+            into[stride * std::min(i / group, B - 1) + axis] += h.counts[i];
+    };
+    merge(moments->mass, mass, 1, 0);
+    for (std::size_t a = 0; a < dim; ++a) {
+        merge(moments->momentum[a], momentum, A, a);
+        merge(moments->moment2[a], moment2, A, a);
+    }
+    // LAMMPS prints 6 significant digits: a second moment can come out a little negative
+    // where it is about zero, or a mass where there is none; such bins carry no temperature.
+    for (std::size_t k = 0; k < B; ++k) {
+        const bool empty = !(counts[k] > 0.0);
+        if (empty || mass[k] < 0.0) mass[k] = 0.0;
+        for (std::size_t a = 0; a < A; ++a)
+            if (empty || moment2[A * k + a] < 0.0) moment2[A * k + a] = 0.0;
+    }
+    m.profile = DensityProfile::from_moments(std::move(counts), std::move(mass),
+                                             std::move(momentum), std::move(moment2), plan.dim,
+                                             range, expected, histogram.missing);
     return m;
 }
 
@@ -514,8 +551,26 @@ LammpsImport import_lammps(const std::string& dir) {
                                (d / lammps_profile_file).string(), p.first_sample_step);
     run.log = parse_lammps_log(slurp(d / lammps_log_file, false));
 
+    // The temperature profile's moments, when the deck wrote them.
+    std::optional<LammpsMoments> moments;
+    if (p.profile_moments) {
+        const auto files = lammps_moment_files(p.dim);
+        auto read = [&](std::size_t k) {
+            return parse_lammps_histogram(slurp(d / files[k]),
+                                          static_cast<std::size_t>(p.profile_bins)
+                                              << p.profile_doublings,
+                                          (d / files[k]).string(), p.first_sample_step);
+        };
+        moments.emplace();
+        moments->mass = read(0);
+        for (std::size_t a = 0; a < static_cast<std::size_t>(p.dim); ++a) {
+            moments->momentum.push_back(read(1 + 2 * a));
+            moments->moment2.push_back(read(2 + 2 * a));
+        }
+    }
+
     RunResult& r = run.result;
-    r.measurement = lammps_measurement(p, samples, histogram);
+    r.measurement = lammps_measurement(p, samples, histogram, moments ? &*moments : nullptr);
     const std::string final_text = slurp(d / lammps_final_file);
     const std::string final_name = (d / lammps_final_file).string();
     switch (p.dim) {

@@ -54,12 +54,21 @@ struct LammpsHistogram {
                                                      const std::string& name,
                                                      std::int64_t first_step = 0);
 
-/// The sampler's Measurement from LAMMPS's samples and histogram (plan: the deck's).
+/// The profile's moments (the deck's fix ave/histo/weight outputs, lammps_moment_files):
+/// per fine bin, the sums of m, and of m v_a and m v_a^2 for each of vibrobed's axes a.
+struct LammpsMoments {
+    LammpsHistogram mass;
+    std::vector<LammpsHistogram> momentum, moment2; ///< one per axis
+};
+
+/// The sampler's Measurement from LAMMPS's samples and histogram (plan: the deck's), with
+/// the temperature profile when the moments are given (else the profile has none).
 /// Throws InputError if the samples are not those the plan asked for (an unfinished run),
 /// SimulationError if a bead rose above the histogram's range.
 [[nodiscard]] Measurement lammps_measurement(const LammpsPlan& plan,
                                              const std::vector<LammpsSample>& samples,
-                                             const LammpsHistogram& histogram);
+                                             const LammpsHistogram& histogram,
+                                             const LammpsMoments* moments = nullptr);
 
 /// Counters of log.lammps: steps, neighbour-list builds, dangerous builds, MPI ranks, the
 /// LAMMPS version line, the total wall time [s] and the warnings.

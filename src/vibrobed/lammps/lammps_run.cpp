@@ -201,6 +201,7 @@ LammpsImport run_lammps(const RunConfig& config, const std::string& work_dir,
     for (const char* f : {lammps_samples_file, lammps_profile_file, lammps_final_file,
                           lammps_frames_file, lammps_log_file, screen_file, launcher_file})
         fs::remove(dir / f);
+    for (const auto& f : lammps_moment_files(config.scenario.dim)) fs::remove(dir / f);
     const int status = wait_for(start(lammps_command(config.lammps), dir, config.lammps), cancel);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
         throw SimulationError(fmt::format(

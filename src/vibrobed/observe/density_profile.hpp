@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <optional>
+#include <stdexcept>
 #include <vector>
 
 namespace vibrobed {
@@ -35,6 +36,23 @@ class DensityProfile {
         p.mass_.clear();
         p.momentum_.clear();
         p.moment2_.clear();
+        return p;
+    }
+
+    /// The same with the velocity moments histogrammed elsewhere too (the LAMMPS import): per
+    /// bin the sum of m [kg], and per bin and axis (kAxes each, the first dim used) the sums
+    /// of m v_a [kg m/s] and m v_a^2 [J x 2]. Throws std::invalid_argument for sizes that do
+    /// not fit the counts.
+    static DensityProfile from_moments(std::vector<double> counts, std::vector<double> mass,
+                                       std::vector<double> momentum, std::vector<double> moment2,
+                                       int dim, double max_height, double total, double outside) {
+        DensityProfile p = from_counts(std::move(counts), max_height, total, outside);
+        p.mass_ = std::move(mass);
+        p.momentum_ = std::move(momentum);
+        p.moment2_ = std::move(moment2);
+        p.dim_ = dim;
+        if (p.mass_.empty() || !p.consistent())
+            throw std::invalid_argument("DensityProfile::from_moments: moments do not fit the bins");
         return p;
     }
 
