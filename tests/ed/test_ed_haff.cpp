@@ -12,6 +12,35 @@
 namespace vibrobed {
 namespace {
 
+/// N beads of diameter sigma = 1 mm at volume (2D: area) fraction phi, random positions and
+/// velocities (speed 1 m/s), in a periodic square (cube) without gravity, with restitution
+/// eps; the side L [m] of the box.
+template <int Dim>
+Scenario periodic_gas(std::size_t n_beads, double phi, double eps, std::uint64_t seed,
+                      double& side) {
+    const double sigma = 1e-3;
+    const double n = static_cast<double>(n_beads);
+    side = Dim == 2 ? std::sqrt(n * std::numbers::pi * sigma * sigma / (4.0 * phi))
+                    : std::cbrt(n * std::numbers::pi * sigma * sigma * sigma / (6.0 * phi));
+    Scenario s;
+    s.dim = Dim;
+    s.seed = seed;
+    s.particles.count = n_beads;
+    s.particles.diameter = sigma;
+    s.particles.initial = InitialPlacement::random;
+    s.particles.initial_velocity = InitialVelocity::random;
+    s.particles.initial_speed = 1.0;
+    s.box.width = side;
+    if (Dim == 3) s.box.depth = side;
+    s.box.height = side;
+    s.box.sides = SideBoundary::periodic;
+    s.box.bottom = BottomBoundary::periodic;
+    s.box.top = TopBoundary::periodic;
+    s.contact = ContactSpec::linear(eps, 1.0, 0.0);
+    s.gravity = 0.0;
+    return s;
+}
+
 // Theory (2D, monodisperse disks of diameter sigma and mass m, number density n, granular
 // temperature T = m <v^2> / 2 = E_kin / N):
 //   Enskog collision frequency per disk   omega_E = 2 n sigma g(sigma) sqrt(pi T / m),
@@ -27,22 +56,8 @@ namespace {
 TEST(EdHaff, FreeCoolingFollowsHaffsLawWithTheEnskogRate) {
     const std::size_t n_beads = 2000;
     const double phi = 0.1, eps = 0.9, sigma = 1e-3;
-    const double side = std::sqrt(static_cast<double>(n_beads) * std::numbers::pi * sigma *
-                                  sigma / (4.0 * phi));
-    Scenario s;
-    s.seed = 11;
-    s.particles.count = n_beads;
-    s.particles.diameter = sigma;
-    s.particles.initial = InitialPlacement::random;
-    s.particles.initial_velocity = InitialVelocity::random;
-    s.particles.initial_speed = 1.0;
-    s.box.width = side;
-    s.box.height = side;
-    s.box.sides = SideBoundary::periodic;
-    s.box.bottom = BottomBoundary::periodic;
-    s.box.top = TopBoundary::periodic;
-    s.contact = ContactSpec::linear(eps, 1.0, 0.0);
-    s.gravity = 0.0;
+    double side = 0.0;
+    const Scenario s = periodic_gas<2>(n_beads, phi, eps, 11, side);
     const auto init = build_initial_state<2>(s);
     EdOptions o;
     o.tc_model = false;
@@ -91,49 +106,6 @@ TEST(EdHaff, FreeCoolingFollowsHaffsLawWithTheEnskogRate) {
     EXPECT_GT(e.stats().collisions.pair, 20000u);
 }
 
-TEST(EdHaff, ElasticCollisionFrequencyIsEnskogs) {
-    // Equilibrium elastic disks at phi = 0.1: collisions per disk per unit time
-    // omega_E = 2 n sigma g(sigma) sqrt(pi T/m) with Henderson's g(sigma) (formulas above).
-    // Tolerance 2%: Henderson's g is within 1% at phi = 0.1, and ~2e5 collisions give a
-    // statistical error of ~0.3%.
-    const std::size_t n_beads = 4000;
-    const double phi = 0.1, sigma = 1e-3;
-    const double side = std::sqrt(static_cast<double>(n_beads) * std::numbers::pi * sigma *
-                                  sigma / (4.0 * phi));
-    Scenario s;
-    s.seed = 5;
-    s.particles.count = n_beads;
-    s.particles.diameter = sigma;
-    s.particles.initial = InitialPlacement::random;
-    s.particles.initial_velocity = InitialVelocity::random;
-    s.particles.initial_speed = 1.0;
-    s.box.width = side;
-    s.box.height = side;
-    s.box.sides = SideBoundary::periodic;
-    s.box.bottom = BottomBoundary::periodic;
-    s.box.top = TopBoundary::periodic;
-    s.contact = ContactSpec::linear(1.0, 1.0, 0.0);
-    s.gravity = 0.0;
-    const auto init = build_initial_state<2>(s);
-    EdOptions o;
-    o.tc_model = false;
-    EdEngine<2> e(s, o, init);
-    const double m = init.mass[0];
-    const double n = static_cast<double>(n_beads) / (side * side);
-    const double g_sigma = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));
-    double T = 0.0;
-    for (const auto& v : init.velocity) T += 0.5 * m * norm2(v);
-    T /= static_cast<double>(n_beads);
-    const double omega = 2.0 * n * sigma * g_sigma * std::sqrt(std::numbers::pi * T / m);
-    e.advance_to(20.0 / omega); // equilibrate the structure (random placement)
-    const auto c0 = e.stats().collisions.pair;
-    e.advance_to(120.0 / omega);
-    const auto c1 = e.stats().collisions.pair;
-    const double measured =
-        2.0 * static_cast<double>(c1 - c0) / static_cast<double>(n_beads) / (100.0 / omega);
-    EXPECT_NEAR(measured / omega, 1.0, 0.02);
-}
-
 /// Collisions per bead per unit time of an elastic equilibrium gas of N beads of diameter
 /// sigma at volume (2D: area) fraction phi in a periodic cube (square), no gravity, counted
 /// over 100 mean free times after 20 for the structure to relax, in units of the Enskog frequency
@@ -143,26 +115,8 @@ template <int Dim>
 double collision_frequency_over_enskog(std::size_t n_beads, double phi, double g_sigma,
                                        std::uint64_t seed) {
     const double sigma = 1e-3;
-    const double bead_volume = Dim == 2 ? std::numbers::pi * sigma * sigma / 4.0
-                                        : std::numbers::pi * sigma * sigma * sigma / 6.0;
-    const double side =
-        std::pow(static_cast<double>(n_beads) * bead_volume / phi, 1.0 / Dim);
-    Scenario s;
-    s.dim = Dim;
-    s.seed = seed;
-    s.particles.count = n_beads;
-    s.particles.diameter = sigma;
-    s.particles.initial = InitialPlacement::random;
-    s.particles.initial_velocity = InitialVelocity::random;
-    s.particles.initial_speed = 1.0;
-    s.box.width = side;
-    if (Dim == 3) s.box.depth = side;
-    s.box.height = side;
-    s.box.sides = SideBoundary::periodic;
-    s.box.bottom = BottomBoundary::periodic;
-    s.box.top = TopBoundary::periodic;
-    s.contact = ContactSpec::linear(1.0, 1.0, 0.0);
-    s.gravity = 0.0;
+    double side = 0.0;
+    const Scenario s = periodic_gas<Dim>(n_beads, phi, 1.0, seed, side);
     const auto init = build_initial_state<Dim>(s);
     EdOptions o;
     o.tc_model = false;
@@ -183,6 +137,16 @@ double collision_frequency_over_enskog(std::size_t n_beads, double phi, double g
     return measured / omega;
 }
 
+TEST(EdHaff, ElasticCollisionFrequencyIsEnskogs) {
+    // Equilibrium elastic disks at phi = 0.1: collisions per disk per unit time
+    // omega_E = 2 n sigma g(sigma) sqrt(pi T/m) with Henderson's g(sigma) (formulas above).
+    // Tolerance 2%: Henderson's g is within 1% at phi = 0.1, and ~2e5 collisions give a
+    // statistical error of ~0.3%.
+    const double phi = 0.1;
+    const double g_sigma = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));
+    EXPECT_NEAR(collision_frequency_over_enskog<2>(4000, phi, g_sigma, 5), 1.0, 0.02);
+}
+
 // Dense elastic gases, where a missed or spurious collision would show: the collision
 // frequency is exactly omega_E with the true contact value g(sigma) of the pair correlation
 // (it is the collisional part of the pressure, P = n T (1 + 2^(D-1) phi g(sigma))), so the
@@ -191,8 +155,9 @@ double collision_frequency_over_enskog(std::size_t n_beads, double phi, double g
 // Rev. E 63, 042201 (2001); Henderson's form alone gives 3.125, 0.5% more). 3D, phi = 0.35:
 // Carnahan-Starling's g(sigma) = (1 - phi/2)/(1 - phi)^3 = 2.99 (within 0.5% of simulations
 // there). Measured with N = 2000, seeds 1-5 (10^5 collisions each): 2D 0.999-1.004, 3D
-// 1.002-1.006; with N = 1000 and 4000 in 2D 0.997-1.000. Tolerance 1%: the spread over
-// seeds, finite-size effects and the equations of state's own errors are a few tenths.
+// 1.002-1.008; with N = 1000 and 4000 in 2D 0.997-1.000. Tolerance 1% in 2D and 1.5% in 3D:
+// the spread over seeds (0.3% in 3D about a mean 0.6% above Carnahan-Starling's, as much as
+// its own error there), finite-size effects and the equations of state's own errors.
 TEST(EdHaff, DenseElasticDisksCollideAtTheEnskogRateOfLudingsEquationOfState) {
     const double phi = 0.5;
     const double g_sigma = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi)) -
@@ -203,7 +168,7 @@ TEST(EdHaff, DenseElasticDisksCollideAtTheEnskogRateOfLudingsEquationOfState) {
 TEST(EdHaff, DenseElasticSpheresCollideAtTheEnskogRateOfCarnahanStarling) {
     const double phi = 0.35;
     const double g_sigma = (1.0 - phi / 2.0) / std::pow(1.0 - phi, 3);
-    EXPECT_NEAR(collision_frequency_over_enskog<3>(2000, phi, g_sigma, 3), 1.0, 0.01);
+    EXPECT_NEAR(collision_frequency_over_enskog<3>(2000, phi, g_sigma, 3), 1.0, 0.015);
 }
 
 } // namespace
