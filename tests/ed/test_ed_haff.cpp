@@ -1,5 +1,6 @@
 // Free cooling of inelastic hard disks: Haff's law with the Enskog cooling rate (issue 3,
 // acceptance test (b)).
+#include "support/periodic_gas.hpp"
 #include "vibrobed/ed/ed_engine.hpp"
 
 #include <gtest/gtest.h>
@@ -11,35 +12,6 @@
 
 namespace vibrobed {
 namespace {
-
-/// N beads of diameter sigma = 1 mm at volume (2D: area) fraction phi, random positions and
-/// velocities (speed 1 m/s), in a periodic square (cube) without gravity, with restitution
-/// eps; the side L [m] of the box.
-template <int Dim>
-Scenario periodic_gas(std::size_t n_beads, double phi, double eps, std::uint64_t seed,
-                      double& side) {
-    const double sigma = 1e-3;
-    const double n = static_cast<double>(n_beads);
-    side = Dim == 2 ? std::sqrt(n * std::numbers::pi * sigma * sigma / (4.0 * phi))
-                    : std::cbrt(n * std::numbers::pi * sigma * sigma * sigma / (6.0 * phi));
-    Scenario s;
-    s.dim = Dim;
-    s.seed = seed;
-    s.particles.count = n_beads;
-    s.particles.diameter = sigma;
-    s.particles.initial = InitialPlacement::random;
-    s.particles.initial_velocity = InitialVelocity::random;
-    s.particles.initial_speed = 1.0;
-    s.box.width = side;
-    if (Dim == 3) s.box.depth = side;
-    s.box.height = side;
-    s.box.sides = SideBoundary::periodic;
-    s.box.bottom = BottomBoundary::periodic;
-    s.box.top = TopBoundary::periodic;
-    s.contact = ContactSpec::linear(eps, 1.0, 0.0);
-    s.gravity = 0.0;
-    return s;
-}
 
 // Theory (2D, monodisperse disks of diameter sigma and mass m, number density n, granular
 // temperature T = m <v^2> / 2 = E_kin / N):
@@ -56,8 +28,8 @@ Scenario periodic_gas(std::size_t n_beads, double phi, double eps, std::uint64_t
 TEST(EdHaff, FreeCoolingFollowsHaffsLawWithTheEnskogRate) {
     const std::size_t n_beads = 2000;
     const double phi = 0.1, eps = 0.9, sigma = 1e-3;
-    double side = 0.0;
-    const Scenario s = periodic_gas<2>(n_beads, phi, eps, 11, side);
+    const double side = test::periodic_gas_side<2>(n_beads, sigma, phi);
+    const Scenario s = test::periodic_gas<2>(n_beads, sigma, phi, eps, 11);
     const auto init = build_initial_state<2>(s);
     EdOptions o;
     o.tc_model = false;
@@ -115,8 +87,8 @@ template <int Dim>
 double collision_frequency_over_enskog(std::size_t n_beads, double phi, double g_sigma,
                                        std::uint64_t seed) {
     const double sigma = 1e-3;
-    double side = 0.0;
-    const Scenario s = periodic_gas<Dim>(n_beads, phi, 1.0, seed, side);
+    const double side = test::periodic_gas_side<Dim>(n_beads, sigma, phi);
+    const Scenario s = test::periodic_gas<Dim>(n_beads, sigma, phi, 1.0, seed);
     const auto init = build_initial_state<Dim>(s);
     EdOptions o;
     o.tc_model = false;

@@ -2,6 +2,7 @@
 // reaches the ratio of rotational to translational temperature of the two-temperature
 // kinetic theory (Huthmann & Zippelius, PRE 56, R6275 (1997); Luding, Huthmann, McNamara &
 // Zippelius, PRE 58, 3416 (1998)); and a bead sliding on the plate ends rolling.
+#include "support/periodic_gas.hpp"
 #include "vibrobed/core/rng.hpp"
 #include "vibrobed/ed/ed_engine.hpp"
 #include "vibrobed/observe/rotation.hpp"
@@ -43,23 +44,10 @@ struct RoughGas {
 };
 RoughGas rough_gas(std::size_t n, double phi, double e, double r0, std::uint64_t seed) {
     const double d = 1e-3, q = 0.5;
-    const double L = std::sqrt(static_cast<double>(n) * std::numbers::pi * d * d / (4.0 * phi));
     RoughGas g;
     Scenario& s = g.scenario;
-    s.seed = seed;
-    s.particles.count = n;
-    s.particles.diameter = d;
+    s = test::periodic_gas<2>(n, d, phi, e, seed);
     s.particles.inertia_factor = q;
-    s.particles.initial = InitialPlacement::random;
-    s.particles.initial_velocity = InitialVelocity::random;
-    s.particles.initial_speed = 1.0;
-    s.box.width = L;
-    s.box.height = L;
-    s.box.sides = SideBoundary::periodic;
-    s.box.bottom = BottomBoundary::periodic;
-    s.box.top = TopBoundary::periodic;
-    s.gravity = 0.0;
-    s.contact = ContactSpec::linear(e, 1.0, 0.0);
     g.init = build_initial_state<2>(s);
     double t_tr = 0.0;
     for (std::size_t i = 0; i < n; ++i) t_tr += g.init.mass[i] * norm2(g.init.velocity[i]);
