@@ -61,6 +61,17 @@ TEST_F(InputErrors, WidthOfOneDiameterBetweenWallsIsRefused) {
     expect_refused("box.width=1.9e-3", {"box.width = 0.0019"});
 }
 
+TEST_F(InputErrors, WholeFloatForACountSaysHowToWriteIt) {
+    // Was "particles.count = 1000000.0: must be an integer", true of the TOML type but
+    // unhelpful for the value a user wrote as 1e6.
+    expect_refused("particles.count=1e6", {"particles.count = 1000000.0", "write 1000000"});
+    expect_refused("particles.count=1e12", {"particles.count", "write 1000000000000"});
+    // A fraction or a value beyond any integer keeps the plain rule.
+    expect_refused("particles.count=2.5", {"particles.count = 2.5", "must be an integer"},
+                   {"write"});
+    expect_refused("particles.count=1e300", {"particles.count", "must be an integer"}, {"write"});
+}
+
 TEST_F(InputErrors, NegativeZeroIsReadAsZero) {
     // Was printed as "more than -0%" by the ED warning.
     const auto bed = write("bed.toml", kBed);

@@ -46,6 +46,16 @@ class Reader {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto i = n->as_integer()) return i->get();
+        // TOML reads 1e6 and 1000000.0 as floating-point numbers: a whole value gets the
+        // spelling it needs.
+        if (auto f = n->as_floating_point();
+            f && std::isfinite(f->get()) && std::trunc(f->get()) == f->get() &&
+            std::fabs(f->get()) < 9.2e18)
+            throw InputError(key(k), render(*n),
+                             fmt::format("must be an integer: write {} without a decimal point "
+                                         "or exponent (TOML reads 1e6 and 1000000.0 as "
+                                         "floating-point numbers)",
+                                         static_cast<std::int64_t>(f->get())));
         throw InputError(key(k), render(*n), "must be an integer");
     }
     std::size_t count(const std::string& k, std::size_t dflt, std::int64_t min = 0) {
