@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <utility>
@@ -34,7 +35,9 @@ TEST(EventQueue, EmptyAndSingle) {
     EXPECT_EQ(q1.top_time(), 2.5);
 }
 
-TEST(EventQueue, MatchesSortedVectorUnderRandomUpdates) {
+/// The random-update check against the sorted reference, for one of the queue's two
+/// implementations of update() (the build's and the portable one).
+template <class Update> void check_random_updates(Update update) {
     Rng rng(7, RngStream::initial_positions);
     for (std::size_t n : {1u, 2u, 3u, 5u, 17u, 64u, 100u, 1000u}) {
         EventQueue q(n);
@@ -49,14 +52,14 @@ TEST(EventQueue, MatchesSortedVectorUnderRandomUpdates) {
                 ASSERT_EQ(q.top_time(), t);
                 if (t != std::numeric_limits<double>::infinity()) now = t;
                 const double nt = now + rng.uniform();
-                q.update(i, nt);
+                update(q, i, nt);
                 keys[i] = nt;
             } else {
                 // Arbitrary key changes, ties (coarse times) and +infinity included.
                 const auto i = static_cast<std::size_t>(rng.uniform() * static_cast<double>(n));
                 double nt = now + std::floor(rng.uniform() * 8.0) * 0.125;
                 if (rng.uniform() < 0.05) nt = std::numeric_limits<double>::infinity();
-                q.update(i, nt);
+                update(q, i, nt);
                 keys[i] = nt;
             }
             const auto [t, i] = reference_min(keys);
@@ -67,6 +70,42 @@ TEST(EventQueue, MatchesSortedVectorUnderRandomUpdates) {
             }
             ASSERT_EQ(q.time(i), keys[i]);
         }
+    }
+}
+
+TEST(EventQueue, MatchesSortedVectorUnderRandomUpdates) {
+    check_random_updates([](EventQueue& q, std::size_t i, double t) { q.update(i, t); });
+}
+
+TEST(EventQueue, PortableUpdateMatchesSortedVectorUnderRandomUpdates) {
+    // The plain C++ update() of builds without SSE4.1, tested in every build.
+    check_random_updates([](EventQueue& q, std::size_t i, double t) { q.update_portable(i, t); });
+}
+
+TEST(EventQueue, BothUpdatesGiveTheSameQueue) {
+    // In lockstep under the engine's pattern and arbitrary changes with ties: the same
+    // winner, time and guess at the next bead after every step.
+    Rng rng(11, RngStream::initial_positions);
+    for (std::size_t n : {2u, 4u, 5u, 16u, 17u, 257u, 5000u}) {
+        EventQueue a(n), b(n);
+        double now = 0.0;
+        for (int step = 0; step < 20000; ++step) {
+            std::size_t i = a.top();
+            double nt = now + rng.uniform();
+            if (rng.uniform() < 0.5) {
+                i = static_cast<std::size_t>(rng.uniform() * static_cast<double>(n));
+                nt = now + std::floor(rng.uniform() * 4.0) * 0.25;
+                if (rng.uniform() < 0.05) nt = std::numeric_limits<double>::infinity();
+            } else if (a.top_time() != std::numeric_limits<double>::infinity()) {
+                now = a.top_time();
+            }
+            a.update(i, nt);
+            b.update_portable(i, nt);
+            ASSERT_EQ(a.top(), b.top()) << "n=" << n << " step=" << step;
+            ASSERT_EQ(a.top_time(), b.top_time()) << "n=" << n << " step=" << step;
+            ASSERT_EQ(a.likely_next(), b.likely_next()) << "n=" << n << " step=" << step;
+        }
+        for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(a.time(k), b.time(k));
     }
 }
 

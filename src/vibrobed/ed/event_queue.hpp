@@ -15,12 +15,16 @@
 // Ties are broken towards the smaller bead index, so the order is deterministic.
 #include "vibrobed/core/assert.hpp"
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <new>
 #include <utility>
 #include <vector>
+#if defined(__SSE4_1__)
+#include <immintrin.h>
+#endif
 
 namespace vibrobed::ed {
 
@@ -127,6 +131,15 @@ class EventQueue {
     /// before), so no sibling is read; if w loses, nothing above changes. The tree is
     /// the same, node for node, as if every node on the path were recomputed.
     void update(std::size_t i, double t) {
+#if defined(__SSE4_1__)
+        update_blend(i, t);
+#else
+        update_portable(i, t);
+#endif
+    }
+
+    /// update() in plain C++: what builds without SSE4.1 use; the same tree, node for node.
+    void update_portable(std::size_t i, double t) {
         VIBROBED_ASSERT(i < n_, "event queue index out of range");
         const auto idx = static_cast<std::uint32_t>(i);
         std::size_t p = first_leaf_ + i;
@@ -146,6 +159,38 @@ class EventQueue {
             w = cur;
         }
     }
+
+#if defined(__SSE4_1__)
+    /// update() with the new winner carried in a register (time in the low lane, index in
+    /// the high lane) and the recomputation by blends: from level to level the chain is
+    /// compares and blends, with no stored node reloaded and no branch on which child wins
+    /// (the siblings' loads do not depend on it). 9-15% faster than update_portable() on
+    /// the queue alone, 3-5% on the engine (docs/ed.md, "Tenth pass").
+    void update_blend(std::size_t i, double t) {
+        VIBROBED_ASSERT(i < n_, "event queue index out of range");
+        const auto idx = static_cast<std::uint32_t>(i);
+        std::size_t p = first_leaf_ + i;
+        __m128d w = make(t, idx);
+        store(node(p), w);
+        while (p > 0) {
+            const std::size_t k = (p - 1) & 3;
+            p = (p - 1) >> 2;
+            Node& cur = node(p);
+            const double wt = _mm_cvtsd_f64(w);
+            if (cur.index == idx) {
+                if (index_of(w) == idx && !(cur.time < wt)) cur.time = wt;
+                else {
+                    w = winner(p, k, w);
+                    store(cur, w);
+                }
+            } else if (wt < cur.time || (wt == cur.time && index_of(w) < cur.index)) {
+                store(cur, w);
+            } else {
+                break;
+            }
+        }
+    }
+#endif
 
     /// A guess at the bead of the event after the earliest, for prefetching its memory:
     /// the earliest of the children that lost to the root's winner on the top kGuessLevels
@@ -197,6 +242,38 @@ class EventQueue {
         const std::size_t b = c[3].time < c[2].time ? 3 : 2;
         return c[c[b].time < c[a].time ? b : a];
     }
+
+#if defined(__SSE4_1__)
+    // A node in a register: the time in the low lane, the index (zero-extended) in the high.
+    static __m128d make(double t, std::uint32_t index) {
+        return _mm_castsi128_pd(
+            _mm_set_epi64x(static_cast<long long>(index), std::bit_cast<long long>(t)));
+    }
+    static __m128d load(const Node& n) { return _mm_load_pd(reinterpret_cast<const double*>(&n)); }
+    static void store(Node& n, __m128d v) { _mm_store_pd(reinterpret_cast<double*>(&n), v); }
+    static std::uint32_t index_of(__m128d v) {
+        return static_cast<std::uint32_t>(_mm_extract_epi32(_mm_castpd_si128(v), 2));
+    }
+    /// b if b's time is earlier than a's, else a (ties to a, the left one).
+    static __m128d earlier(__m128d a, __m128d b) {
+        return _mm_blendv_pd(a, b, _mm_cmplt_pd(_mm_movedup_pd(b), _mm_movedup_pd(a)));
+    }
+    /// Earliest of the four children of node p, child k being w (not read from memory);
+    /// the same node as winner(p) once w is stored in child k.
+    [[nodiscard]] __m128d winner(std::size_t p, std::size_t k, __m128d w) const {
+        const Node* c = &tree_[4 * p + 1 + kShift];
+        alignas(16) static constexpr std::int64_t kSlot[4][4][2] = {
+            {{-1, -1}, {0, 0}, {0, 0}, {0, 0}},
+            {{0, 0}, {-1, -1}, {0, 0}, {0, 0}},
+            {{0, 0}, {0, 0}, {-1, -1}, {0, 0}},
+            {{0, 0}, {0, 0}, {0, 0}, {-1, -1}}};
+        const auto slot = [&](std::size_t m) {
+            const __m128d mask = _mm_load_pd(reinterpret_cast<const double*>(kSlot[k][m]));
+            return _mm_blendv_pd(load(c[m]), w, mask);
+        };
+        return earlier(earlier(slot(0), slot(1)), earlier(slot(2), slot(3)));
+    }
+#endif
 
     static constexpr std::size_t kShift = 3;
     [[nodiscard]] Node& node(std::size_t p) { return tree_[p + kShift]; }
