@@ -72,6 +72,13 @@ TEST_F(InputErrors, WholeFloatForACountSaysHowToWriteIt) {
     expect_refused("particles.count=1e300", {"particles.count", "must be an integer"}, {"write"});
 }
 
+TEST_F(InputErrors, FloatsAreShownAsWritten) {
+    // Was "particles.size_spread = 0.29999999999999999" (toml++'s seventeen digits).
+    expect_refused("particles.size_spread=0.3", {"particles.size_spread = 0.3:", "unknown key"});
+    expect_refused("drive.frequency=-0.3", {"drive.frequency = -0.3:"});
+    expect_refused("drive.frequency=-1e300", {"drive.frequency = -1e+300:"});
+}
+
 TEST_F(InputErrors, NegativeZeroIsReadAsZero) {
     // Was printed as "more than -0%" by the ED warning.
     const auto bed = write("bed.toml", kBed);

@@ -20,6 +20,8 @@ namespace vibrobed {
 namespace {
 
 std::string num(double v) { return number_text(v); }
+/// A derived quantity in a message: four significant digits (the keys' values are shown as given).
+std::string derived(double v) { return fmt::format("{:.4g}", v); }
 
 /// The value of a scenario key as text, for messages.
 std::string value_of(const RunConfig& c, const std::string& key) {
@@ -169,7 +171,7 @@ void check_md(const RunConfig& c, double speed_bound) {
         throw InputError(dt_key, dt_value,
                          fmt::format("gives the MD time step {} s (shortest contact time {} s): it "
                                      "must be a normal positive number",
-                                     num(dt), num(tc_min)));
+                                     derived(dt), derived(tc_min)));
     const double steps = c.period() / dt;
     if (!std::isfinite(steps))
         throw InputError(dt_key, dt_value,
@@ -225,7 +227,7 @@ void check_md(const RunConfig& c, double speed_bound) {
                                      "bottom beads {} m = {:.3g} d into each other or the plate at "
                                      "rest, beyond d/2 where beads pass through each other (stiffer "
                                      "contacts: a shorter contact_time)",
-                                     listing(keys), num(sag), sag / d0));
+                                     listing(keys), derived(sag), sag / d0));
     }
     // (2) A bead moving at the largest initial speed hits one at rest, or a wall.
     const double v0 = initial_speed_scale(c);
@@ -239,7 +241,7 @@ void check_md(const RunConfig& c, double speed_bound) {
                              fmt::format("an impact at the initial speed {} m/s penetrates {} m = "
                                          "{:.3g} d with {} = {}, beyond d/2 where beads pass "
                                          "through each other in MD",
-                                         num(v0), num(x), x / d0, kkey, kvalue));
+                                         num(v0), derived(x), x / d0, kkey, kvalue));
         }
     }
     // (3) The plate at its peak speed A0 omega meets a bead at rest.
@@ -263,7 +265,7 @@ void check_md(const RunConfig& c, double speed_bound) {
                              fmt::format("{} give a plate speed A0 omega = {} m/s that presses a "
                                          "resting bead {} m = {:.3g} d into the plate, beyond d/2 "
                                          "where MD breaks down",
-                                         listing(keys), num(v), num(x), x / d0));
+                                         listing(keys), derived(v), derived(x), x / d0));
         }
     }
     // (4) The damping must be resolved by the explicit integrator: with the linear law
@@ -281,8 +283,8 @@ void check_md(const RunConfig& c, double speed_bound) {
                                              "where the explicit integrator is unstable; give "
                                              "epsilon >= exp(-t_c/t_MD) = {} or a shorter "
                                              "md.timestep",
-                                             num(-std::log(eps) / tc), gdt, num(dt),
-                                             num(std::exp(-tc / dt))));
+                                             derived(-std::log(eps) / tc), gdt, derived(dt),
+                                             derived(std::exp(-tc / dt))));
         }
     }
 }
