@@ -46,15 +46,14 @@ class Reader {
         const toml::node* n = get(k);
         if (!n) return std::nullopt;
         if (auto i = n->as_integer()) return i->get();
-        // TOML reads 1e6 and 1000000.0 as floating-point numbers: a whole value gets the
-        // spelling it needs.
+        // 1e6 and 1000000.0 are floating-point numbers (TOML, Python): a whole value is told
+        // the spelling it needs.
         if (auto f = n->as_floating_point();
             f && std::isfinite(f->get()) && std::trunc(f->get()) == f->get() &&
             std::fabs(f->get()) < 9.2e18)
             throw InputError(key(k), render(*n),
-                             fmt::format("must be an integer: write {} without a decimal point "
-                                         "or exponent (TOML reads 1e6 and 1000000.0 as "
-                                         "floating-point numbers)",
+                             fmt::format("must be an integer: write {} (1e6 and 1000000.0 are "
+                                         "floating-point numbers, in TOML as in Python)",
                                          static_cast<std::int64_t>(f->get())));
         throw InputError(key(k), render(*n), "must be an integer");
     }
