@@ -16,6 +16,17 @@ else()
   set(VIBROBED_NATIVE_FLAG "")
 endif()
 configure_file(io/build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/vibrobed/io/build_info.hpp @ONLY)
+# The sources' digest, also recorded in checkpoints (regenerated when a source changes; new
+# files are found at the next configure, which CONFIGURE_DEPENDS triggers).
+file(GLOB_RECURSE _vibrobed_digest_inputs CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp ${PROJECT_SOURCE_DIR}/src/*.in
+     ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/apps/*.hpp)
+set(_vibrobed_digest_header ${PROJECT_BINARY_DIR}/generated/vibrobed/io/source_digest.hpp)
+add_custom_command(OUTPUT ${_vibrobed_digest_header}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DOUT=${_vibrobed_digest_header}
+          -P ${PROJECT_SOURCE_DIR}/cmake/source_digest.cmake
+  DEPENDS ${_vibrobed_digest_inputs} ${PROJECT_SOURCE_DIR}/cmake/source_digest.cmake
+  COMMENT "Digest of the sources (checkpoint identity)" VERBATIM)
 
 add_library(vibrobed_observe INTERFACE)
 target_link_libraries(vibrobed_observe INTERFACE vibrobed_core)
@@ -51,7 +62,11 @@ add_library(vibrobed_io STATIC io/scenario_toml.cpp io/writers.cpp io/summary.cp
                                io/state_csv.cpp io/text_file.cpp io/output_check.cpp
                                io/trajectory.cpp io/trajectory_xyz.cpp io/trajectory_h5md.cpp
                                io/trajectory_vtk.cpp io/checkpoint.cpp
-                               io/scenario_document.cpp io/profile_table.cpp)
+                               io/scenario_document.cpp io/profile_table.cpp
+                               ${_vibrobed_digest_header})
+# Only checkpoint.cpp includes the digest: outside the unity sources, so that a change of any
+# source recompiles that one file.
+set_source_files_properties(io/checkpoint.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(vibrobed_io PUBLIC vibrobed_scenario vibrobed_observe nlohmann_json::nlohmann_json
                                   PRIVATE tomlplusplus::tomlplusplus fmt::fmt PkgConfig::HDF5)
 vibrobed_warnings(vibrobed_io)

@@ -481,6 +481,22 @@ TEST_F(Checkpoint, TruncatedCorruptedOrForeignFilesAreRefused) {
         EXPECT_NE(std::string(e.what()).find("--allow-different-machine"), std::string::npos);
     }
     EXPECT_EQ(check_checkpoint_machine(f, "x", true).size(), 1u);
+    // A build of other sources (same version and flags): refused as well, named.
+    CheckpointFile g = decode_checkpoint_file(bytes, "x");
+    const auto sources = g.header["identity"]["build"]["sources"].get<std::string>();
+    EXPECT_EQ(sources.rfind("sha256:", 0), 0u) << sources;
+    EXPECT_EQ(sources.size(), 7u + 64u) << sources;
+    EXPECT_TRUE(check_checkpoint_machine(g, "x", false).empty());
+    g.header["identity"]["build"]["sources"] = "sha256:" + std::string(64, '0');
+    try {
+        (void)check_checkpoint_machine(g, "x", false);
+        FAIL() << "a checkpoint of other sources was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("build.sources"), std::string::npos) << e.what();
+    }
+    // A checkpoint from before the digest was recorded lacks it: another build too.
+    g.header["identity"]["build"].erase("sources");
+    EXPECT_THROW((void)check_checkpoint_machine(g, "x", false), InputError);
     // A payload of the other engine is refused by its field names, not misread.
     const RunConfig md = parse_scenario(bed_toml("md", false, 2));
     EXPECT_THROW((void)(decode_run_payload<2, MdState<2>>(f.payload, "x")), InputError);

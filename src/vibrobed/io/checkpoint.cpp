@@ -2,6 +2,7 @@
 
 #include "vibrobed/core/version.hpp"
 #include "vibrobed/io/build_info.hpp"
+#include "vibrobed/io/source_digest.hpp"
 #include "vibrobed/io/writers.hpp"
 
 #include <fmt/format.h>
@@ -140,7 +141,8 @@ nlohmann::json checkpoint_build_identity() {
                   {"build_type", build_info::build_type},
                   {"flags", build_info::flags},
                   {"native", build_info::native},
-                  {"sanitize", build_info::sanitize}};
+                  {"sanitize", build_info::sanitize},
+                  {"sources", build_info::source_digest}};
     j["machine"] = {{"arch", cpu_arch()}, {"cpu_features", cpu_features()}, {"libc", libc_version()}};
     return j;
 }
