@@ -27,7 +27,7 @@ class PyEngine {
         if (config_.engine == EngineKind::lammps)
             throw InputError("engine", "\"lammps\"",
                              "vibrobed.Engine steps vibrobed's own engines, \"md\" or \"ed\"; "
-                             "vibrobed.sweep runs scenarios on LAMMPS (engines = [\"lammps\"])");
+                             "vibrobed.run and vibrobed.sweep run scenarios on LAMMPS");
         preflight(config_);
         with_dimension(config_.scenario.dim, [&](auto d) {
             constexpr int D = decltype(d)::value;

@@ -3,6 +3,10 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/profile_table.hpp"
 #include "vibrobed/io/summary.hpp"
+#include "vibrobed/io/writers.hpp"
+#include "vibrobed/lammps/lammps_export.hpp"
+#include "vibrobed/lammps/lammps_import.hpp"
+#include "vibrobed/lammps/lammps_run.hpp"
 #include "vibrobed/observe/com_height.hpp"
 #include "vibrobed/observe/density_profile.hpp"
 #include "vibrobed/observe/rotation.hpp"
@@ -10,12 +14,19 @@
 #include "vibrobed/runner/run.hpp"
 #include "vibrobed/runner/run_output.hpp"
 
+#include <atomic>
+#include <thread>
+#include <unistd.h>
+#include <filesystem>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <fmt/format.h>
 
 namespace vibrobed::python {
 namespace {
+
+namespace fs = std::filesystem;
 
 py::dict timeseries_columns(const Measurement& m) {
     const auto n = static_cast<py::ssize_t>(m.cycles.size());
@@ -57,14 +68,81 @@ py::dict timeseries_columns(const Measurement& m) {
     return d;
 }
 
+/// A run on LAMMPS (engine = "lammps"): the deck exported and run by the scenario's
+/// [lammps] launcher in out/lammps (or a temporary directory, removed afterwards), its
+/// output imported; out gets the imported results as `vibrobed run --engine lammps` writes
+/// them. Ctrl-C stops LAMMPS. No progress is reported (LAMMPS runs as one process).
+py::dict run_on_lammps(const RunConfig& config, const std::string& dir) {
+    check_lammps_export(config);
+    check_lammps_programs(config.lammps);
+    std::unique_ptr<DirectoryLock> claim;
+    fs::path work;
+    bool temporary = false;
+    if (!dir.empty()) {
+        (void)prepare_output_directory(dir);
+        claim = std::make_unique<DirectoryLock>(dir, "out");
+        if (!fs::is_empty(dir))
+            throw InputError(fmt::format("out {}: exists and is not empty; nothing is "
+                                         "overwritten, choose a new directory",
+                                         dir));
+        work = fs::path(dir) / "lammps";
+    } else {
+        static std::atomic<unsigned> serial{0};
+        work = fs::temp_directory_path() /
+               fmt::format("vibrobed-lammps-{}-{}", static_cast<long>(::getpid()), serial++);
+        temporary = true;
+    }
+    Interruptible interrupt;
+    std::optional<LammpsImport> result;
+    std::exception_ptr failure;
+    {
+        py::gil_scoped_release release;
+        // LAMMPS runs in a worker thread; this thread polls for Ctrl-C, which stops it.
+        std::atomic<bool> done{false};
+        std::thread runner([&] {
+            try {
+                result = run_lammps(config, work.string(), &interrupt.token());
+                if (!dir.empty()) write_lammps_results(*result, dir);
+            } catch (...) {
+                failure = std::current_exception();
+            }
+            done = true;
+        });
+        while (!done) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            interrupt.poll();
+        }
+        runner.join();
+    }
+    if (temporary) {
+        std::error_code ec;
+        fs::remove_all(work, ec);
+    }
+    interrupt.rethrow_pending();
+    if (failure) {
+        // As `vibrobed run --engine lammps`: out keeps the deck and LAMMPS's log (out/lammps)
+        // of a failed run, for a look at what LAMMPS said.
+        try {
+            std::rethrow_exception(failure);
+        } catch (const Cancelled&) {
+            throw std::runtime_error("run cancelled");
+        }
+    }
+    py::dict d;
+    d["summary"] = to_python(summary_to_json(lammps_summary(*result)));
+    d["profile"] = profile_columns(profile_table(result->result.measurement));
+    d["timeseries"] = timeseries_columns(result->result.measurement);
+    d["final"] = py::cast(PySnapshot{result->result.final_state});
+    d["warnings"] = py::cast(result->result.warnings);
+    d["out"] = dir.empty() ? py::object(py::none()) : py::object(py::str(dir));
+    return d;
+}
+
 py::dict run(const py::object& scenario_arg, const py::object& out, const py::object& progress) {
     const Scenario scenario = scenario_from(scenario_arg);
     const RunConfig& config = scenario.config();
     if (config.engine == EngineKind::lammps)
-        throw InputError("engine", "\"lammps\"",
-                         "vibrobed.run runs vibrobed's own engines, \"md\" or \"ed\"; a scenario "
-                         "runs on LAMMPS through vibrobed.sweep (engines = [\"lammps\"]) or "
-                         "`vibrobed run --engine lammps`");
+        return run_on_lammps(config, out.is_none() ? std::string() : to_json(out).get<std::string>());
     preflight(config); // bad input raises before anything is written
     Interruptible interrupt;
     RunCallbacks cb;

@@ -9,12 +9,15 @@ TIMESERIES_FIELDS = ("cycle", "time", "h_cm_phase0", "h_cm_cycle_mean", "kinetic
 
 
 def structured(columns, names):
-    """A numpy structured array from a dict of equal-length 1-D arrays, fields in `names` order."""
+    """A numpy structured array from a dict of equal-length 1-D arrays, fields in `names`
+    order; a field the dict lacks (a column the engine does not give, e.g. LAMMPS's
+    collision counts) is a float column of NaN (unknown)."""
     n = len(columns[names[0]]) if names else 0
-    dtype = [(name, np.asarray(columns[name]).dtype) for name in names]
+    dtype = [(name, np.asarray(columns[name]).dtype if name in columns else np.float64)
+             for name in names]
     out = np.empty(n, dtype=dtype)
     for name in names:
-        out[name] = columns[name]
+        out[name] = columns[name] if name in columns else np.nan
     return out
 
 
@@ -31,7 +34,8 @@ class Result:
         timeseries: numpy structured array, one row per measured cycle at phase zero: cycle,
             time [s], h_cm_phase0 [m], h_cm_cycle_mean [m], kinetic_energy [J],
             potential_energy [J], pair_collisions, wall_collisions, plate_collisions,
-            max_overlap [m] (timeseries.csv at full precision).
+            max_overlap [m] (timeseries.csv at full precision; NaN in the columns a run
+            does not give: a LAMMPS run's collision counts and overlaps).
         final: vibrobed.Snapshot, the state at the end of the run (final.csv).
         warnings: list of str, the physics warnings.
         out: the output directory, or None.

@@ -228,6 +228,18 @@ measure_cycles = 10
     EXPECT_EQ(key_of(paper({"contact.model=\"hertz\"", "contact.friction=0.4",
                             "contact.poisson_ratio=0.3", "contact.tangential_damping=10.0"})),
               "contact.tangential_damping");
+    // The deck is one run command, whose step count LAMMPS reads as an int: a quarter cycle
+    // and the cycles fit 2^31 - 1 steps, one cycle more does not.
+    {
+        const std::int64_t spc = make_lammps_deck(paper()).plan.steps_per_cycle;
+        const std::int64_t most = (2147483647 - spc / 4) / spc;
+        const auto measure = [](std::int64_t m) {
+            return "run.measure_cycles=" + std::to_string(m);
+        };
+        EXPECT_EQ(key_of(paper({"run.transient_cycles=100", measure(most - 100)})), "(none)");
+        EXPECT_EQ(key_of(paper({"run.transient_cycles=100", measure(most - 99)})),
+                  "run.measure_cycles");
+    }
     // The message is the one-line "key = value: rule".
     try {
         check_lammps_export(paper({"particles.polydispersity=0.2"}));

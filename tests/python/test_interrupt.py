@@ -2,7 +2,9 @@
 half-written output, the module still works), and other Python threads run while the
 engines do."""
 import _thread
+import shutil
 import threading
+import time
 
 import pytest
 
@@ -31,6 +33,22 @@ def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):
     # And the module still works.
     r = vibrobed.run(vibrobed.Scenario.from_toml(SMALL_BED), progress=False)
     assert r.summary["samples"] == 12 * 4  # measure_cycles x samples_per_cycle
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) is not installed")
+def test_keyboard_interrupt_stops_a_lammps_run(tmp_path):
+    # (LONG would be refused: a LAMMPS deck is one run of at most 2^31 - 1 steps.)
+    s = vibrobed.Scenario.from_toml(SMALL_BED).set(
+        {"engine": "lammps", "run.transient_cycles": 1000, "run.measure_cycles": 50000})
+    timer = interrupt_soon(1.0)
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        vibrobed.run(s, out=tmp_path / "run", progress=False)
+    timer.join()
+    assert time.monotonic() - started < 30.0  # LAMMPS was stopped, not waited for
+    # No imported result; the deck and LAMMPS's files stay in out/lammps, as with the CLI.
+    assert not (tmp_path / "run" / "summary.json").exists()
+    assert (tmp_path / "run" / "lammps" / "in.lammps").is_file()
 
 
 @pytest.mark.parametrize("engine", ["md", "ed"])

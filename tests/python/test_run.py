@@ -2,6 +2,7 @@
 bit, with both engines; the Result's arrays; output files; unknown errors as None."""
 import csv
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -75,12 +76,11 @@ def test_bad_input_raises_before_anything_is_written(bed_file, tmp_path):
         vibrobed.run(bed_file, out=tmp_path / "full", progress=False)
     assert "--out" in str(info.value)
     assert (tmp_path / "full" / "x").read_text() == "precious"
-    # run runs vibrobed's engines; a LAMMPS scenario is refused naming the way that runs it.
+    # A LAMMPS run refuses what LAMMPS cannot express before anything is written.
     with pytest.raises(vibrobed.ScenarioError) as info:
-        vibrobed.run(vibrobed.Scenario.load(bed_file).set("engine", "lammps"),
-                     out=tmp_path / "lmp", progress=False)
-    assert info.value.key == "engine"
-    assert "vibrobed.sweep" in str(info.value)
+        vibrobed.run(vibrobed.Scenario.load(bed_file).set("engine", "lammps")
+                     .set("particles.polydispersity", 0.2), out=tmp_path / "lmp", progress=False)
+    assert info.value.key == "particles.polydispersity"
     assert not (tmp_path / "lmp").exists()
 
 
@@ -97,3 +97,23 @@ def test_short_run_has_unknown_errors_and_progress_reaches_one(bed_file):
 def test_progress_bar_is_drawn_on_stderr(bed_file, capsys):
     vibrobed.run(bed_file, progress=True)
     assert "100.0%" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) is not installed")
+def test_lammps_run_equals_the_cli(bed_file, tmp_path):
+    # engine = "lammps": the deck exported, run by LAMMPS and imported, as `vibrobed run
+    # --engine lammps` does; the same LAMMPS run gives the same numbers.
+    expected = cli_summary(bed_file, tmp_path / "cli", 'engine="lammps"')
+    s = vibrobed.Scenario.load(bed_file).set("engine", "lammps")
+    r = vibrobed.run(s, out=tmp_path / "py", progress=False)
+    assert r.summary["engine"] == "lammps"
+    assert without_timings(r.summary) == without_timings(expected)
+    for name in ("profile.csv", "timeseries.csv", "final.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert (tmp_path / "py" / "lammps" / "in.lammps").is_file()
+    assert len(r.timeseries) == 12 and np.all(np.isfinite(r.timeseries["h_cm_phase0"]))
+    assert r.final.positions.shape == (20, 2)
+    # Without out, in a temporary directory that is gone afterwards.
+    r2 = vibrobed.run(s, progress=False)
+    assert r2.out is None
+    assert without_timings(r2.summary) == without_timings(r.summary)

@@ -388,6 +388,29 @@ std::vector<InputError> lammps_problems(const RunConfig& config) {
         out.emplace_back("contact.tangential_damping", value_text(cs.tangential_damping_value()),
                          "LAMMPS's pair granular scales the tangential damping with the normal "
                          "(Tsuji) damping, not -gamma_t m_ij g_t; 0 with model = \"hertz\"");
+    // The deck is one `run` (a second would convert the Tsuji coefficients again, see
+    // lammps.md), and LAMMPS reads its step count as an int.
+    {
+        const std::int64_t per_cycle =
+            static_cast<std::int64_t>(config.run.samples_per_cycle) *
+            lammps_steps_per_sample(config, resolved_md_options(config).timestep);
+        const bool hold = s.drive.moving() && s.box.has_plate();
+        const double cycles = static_cast<double>(config.run.transient_cycles) +
+                              static_cast<double>(config.run.measure_cycles);
+        const double steps = (hold ? static_cast<double>(per_cycle / 4) : 0.0) +
+                             cycles * static_cast<double>(per_cycle);
+        constexpr double kMaxRunSteps = 2147483647.0;
+        if (steps > kMaxRunSteps)
+            out.emplace_back(
+                "run.measure_cycles", value_text(static_cast<double>(config.run.measure_cycles)),
+                fmt::format("with run.transient_cycles = {} the LAMMPS deck is one run of {:.4g} "
+                            "steps ({} per cycle), beyond LAMMPS's limit of 2147483647 steps per "
+                            "run command: at most {} cycles in all",
+                            config.run.transient_cycles, steps, per_cycle,
+                            static_cast<std::int64_t>(
+                                (kMaxRunSteps - (hold ? static_cast<double>(per_cycle / 4) : 0.0)) /
+                                static_cast<double>(per_cycle))));
+    }
     return out;
 }
 
