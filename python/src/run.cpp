@@ -15,13 +15,13 @@
 #include "vibrobed/runner/run_output.hpp"
 
 #include <atomic>
-#include <thread>
-#include <unistd.h>
-#include <filesystem>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <fmt/format.h>
+#include <thread>
+#include <unistd.h>
 
 namespace vibrobed::python {
 namespace {
