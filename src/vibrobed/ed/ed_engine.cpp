@@ -1073,8 +1073,9 @@ template <int Dim> void EdEngine<Dim>::check_event_rate(double t) {
     if (rate > kPileEventsPerBeadPerCycle)
         throw SimulationError(fmt::format(
             "ED: {:.3g} events per bead per {} between t = {:.6g} s and {:.6g} s: the beads are "
-            "resting on each other (a static pile or a dense cluster, e.g. a bed near or below "
-            "the onset of fluidisation, alpha = {:.3g}), which hard spheres with instantaneous "
+            "resting on each other (a static pile or a dense cluster: a bed near or below the "
+            "onset of fluidisation, or one that a very violent drive presses into a layer on "
+            "the plate; alpha = {:.3g}), which hard spheres with instantaneous "
             "collisions cannot represent; use the MD engine (engine = \"md\") for resting or "
             "dense beds",
             rate, p.moving_plate ? "plate cycle" : "second", st.window_time, t,
