@@ -44,19 +44,6 @@ void print_result(const LammpsImport& run, const std::string& out_dir) {
     std::cout << "results in " << out_dir << '\n';
 }
 
-/// Makes or checks a new or empty --out and claims it for this process while it writes, as
-/// `run` does (a second vibrobed process writing there is refused); under the claim it
-/// checks again that the directory is still empty.
-std::unique_ptr<DirectoryLock> claim_new_directory(const std::string& dir) {
-    prepare_output_directory(dir);
-    auto claim = std::make_unique<DirectoryLock>(dir, "--out");
-    if (!fs::is_empty(dir))
-        throw InputError(fmt::format("--out {}: exists and is not empty; nothing is "
-                                     "overwritten, choose a new directory",
-                                     dir));
-    return claim;
-}
-
 int cmd_export(const ExportArgs& a) {
     RunConfig c = load_scenario_file(a.scenario, a.sets);
     check_lammps_export(c);

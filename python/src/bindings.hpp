@@ -9,6 +9,7 @@
 #include "vibrobed/observe/snapshot.hpp"
 
 #include <chrono>
+#include <exception>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -82,6 +83,13 @@ class Interruptible {
     std::optional<py::error_already_set> pending_;
     std::chrono::steady_clock::time_point last_{};
 };
+
+/// GIL held: runs work() in a worker thread with the GIL released while this thread polls
+/// `interrupt` every 20 ms (Ctrl-C; with_gil, if given, through poll()), and returns once
+/// work() has finished, with the exception it threw (null if none). The caller then calls
+/// interrupt.rethrow_pending() (a Ctrl-C or a callback's error comes first) and rethrows it.
+std::exception_ptr run_polling(Interruptible& interrupt, const std::function<void()>& work,
+                               const std::function<void()>& with_gil = {});
 
 void bind_scenario(py::module_& m);
 void bind_run(py::module_& m);

@@ -3,9 +3,11 @@
 #include "vibrobed/core/error.hpp"
 #include "vibrobed/io/scenario_toml.hpp"
 
+#include <atomic>
 #include <csignal>
 #include <limits>
 #include <fmt/format.h>
+#include <thread>
 
 namespace vibrobed::python {
 
@@ -101,6 +103,27 @@ void Interruptible::poll(const std::function<void()>& with_gil) {
         pending_.emplace(std::move(e));
         token_.request(1);
     }
+}
+
+std::exception_ptr run_polling(Interruptible& interrupt, const std::function<void()>& work,
+                               const std::function<void()>& with_gil) {
+    std::exception_ptr failure;
+    py::gil_scoped_release release;
+    std::atomic<bool> done{false};
+    std::thread worker([&] {
+        try {
+            work();
+        } catch (...) {
+            failure = std::current_exception();
+        }
+        done = true;
+    });
+    while (!done) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        interrupt.poll(with_gil);
+    }
+    worker.join();
+    return failure;
 }
 
 void Interruptible::rethrow_pending() {

@@ -15,12 +15,10 @@
 #include "vibrobed/runner/run_output.hpp"
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fmt/format.h>
-#include <thread>
 #include <unistd.h>
 
 namespace vibrobed::python {
@@ -79,12 +77,7 @@ py::dict run_on_lammps(const RunConfig& config, const std::string& dir) {
     fs::path work;
     bool temporary = false;
     if (!dir.empty()) {
-        (void)prepare_output_directory(dir);
-        claim = std::make_unique<DirectoryLock>(dir, "out");
-        if (!fs::is_empty(dir))
-            throw InputError(fmt::format("out {}: exists and is not empty; nothing is "
-                                         "overwritten, choose a new directory",
-                                         dir));
+        claim = claim_new_directory(dir);
         work = fs::path(dir) / "lammps";
     } else {
         static std::atomic<unsigned> serial{0};
@@ -94,26 +87,11 @@ py::dict run_on_lammps(const RunConfig& config, const std::string& dir) {
     }
     Interruptible interrupt;
     std::optional<LammpsImport> result;
-    std::exception_ptr failure;
-    {
-        py::gil_scoped_release release;
-        // LAMMPS runs in a worker thread; this thread polls for Ctrl-C, which stops it.
-        std::atomic<bool> done{false};
-        std::thread runner([&] {
-            try {
-                result = run_lammps(config, work.string(), &interrupt.token());
-                if (!dir.empty()) write_lammps_results(*result, dir);
-            } catch (...) {
-                failure = std::current_exception();
-            }
-            done = true;
-        });
-        while (!done) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));
-            interrupt.poll();
-        }
-        runner.join();
-    }
+    // LAMMPS runs in a worker thread; this thread polls for Ctrl-C, which stops it.
+    const std::exception_ptr failure = run_polling(interrupt, [&] {
+        result = run_lammps(config, work.string(), &interrupt.token());
+        if (!dir.empty()) write_lammps_results(*result, dir);
+    });
     if (temporary) {
         std::error_code ec;
         fs::remove_all(work, ec);

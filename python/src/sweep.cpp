@@ -11,12 +11,10 @@
 #include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
-#include <atomic>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <regex>
-#include <thread>
 
 namespace vibrobed::python {
 namespace {
@@ -143,37 +141,25 @@ py::dict sweep(const py::object& spec_arg, std::size_t jobs, const py::object& o
     std::mutex mu;
     std::optional<SweepProgress> latest;
     SweepReport report;
-    std::exception_ptr failure;
-    {
-        py::gil_scoped_release release;
-        // The workers run in their own threads; this (the calling, usually main) thread
-        // polls for Ctrl-C and reports progress.
-        std::atomic<bool> done{false};
-        std::thread runner([&] {
-            try {
-                report = run_sweep(plan, o, [&](const SweepProgress& p) {
-                    const std::lock_guard lock(mu);
-                    latest = p;
-                });
-            } catch (...) {
-                failure = std::current_exception();
-            }
-            done = true;
-        });
-        while (!done) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));
-            interrupt.poll([&] {
-                std::optional<SweepProgress> p;
-                {
-                    const std::lock_guard lock(mu);
-                    p.swap(latest);
-                }
-                if (p && !progress.is_none())
-                    progress(p->finished + p->failed, p->to_run, p->failed);
+    // The workers run in their own threads; this (the calling, usually main) thread polls
+    // for Ctrl-C and reports progress.
+    const std::exception_ptr failure = run_polling(
+        interrupt,
+        [&] {
+            report = run_sweep(plan, o, [&](const SweepProgress& p) {
+                const std::lock_guard lock(mu);
+                latest = p;
             });
-        }
-        runner.join();
-    }
+        },
+        [&] {
+            std::optional<SweepProgress> p;
+            {
+                const std::lock_guard lock(mu);
+                p.swap(latest);
+            }
+            if (p && !progress.is_none())
+                progress(p->finished + p->failed, p->to_run, p->failed);
+        });
     interrupt.rethrow_pending();
     if (failure) std::rethrow_exception(failure);
     if (!progress.is_none()) progress(report.ran + report.failed, report.ran + report.failed, report.failed);

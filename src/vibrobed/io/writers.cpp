@@ -123,6 +123,19 @@ DirectoryLock::~DirectoryLock() {
     if (fd_ >= 0) ::close(fd_); // releases the lock
 }
 
+std::unique_ptr<DirectoryLock> claim_new_directory(const std::string& dir,
+                                                   const std::string& option,
+                                                   std::vector<std::string>* created) {
+    std::vector<std::string> made = prepare_output_directory(dir);
+    if (created) *created = made;
+    auto claim = std::make_unique<DirectoryLock>(dir, option);
+    if (!fs::is_empty(dir))
+        throw InputError(fmt::format("{} {}: exists and is not empty; nothing is "
+                                     "overwritten, choose a new directory",
+                                     option, dir));
+    return claim;
+}
+
 void write_file_atomic(const std::string& path, const std::string& content) {
     // A temporary of this process's own (two processes may write one file at once, e.g. two
     // sweeps sharing a directory: each renames a complete file, the last one wins).

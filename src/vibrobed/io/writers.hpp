@@ -6,6 +6,7 @@
 #include "vibrobed/observe/sampler.hpp"
 #include "vibrobed/observe/snapshot.hpp"
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +39,14 @@ class DirectoryLock {
   private:
     int fd_ = -1;
 };
+
+/// A new run's output directory: made or checked new or empty (prepare_output_directory),
+/// then claimed for this process (DirectoryLock, naming `option`), and under the claim
+/// checked again to be empty (another process may have filled it meanwhile). `created`, if
+/// given, gets the directories made (for remove_created_directories on failure).
+[[nodiscard]] std::unique_ptr<DirectoryLock>
+claim_new_directory(const std::string& dir, const std::string& option = "--out",
+                    std::vector<std::string>* created = nullptr);
 
 /// Writes content to path atomically and durably: a temporary path.PID-K.tmp of this
 /// process's own is written and fsynced, its directory fsynced, then it is renamed to path

@@ -57,16 +57,13 @@ RunResult run_into_directory(const RunConfig& c, const std::string& out_dir,
                              const RunCallbacks& callbacks, RunOutput* where) {
     // A resumed run continues in its own directory; a new one needs a new or empty one.
     const bool resuming = callbacks.resume != nullptr;
-    const std::vector<std::string> created =
-        resuming ? std::vector<std::string>{} : prepare_output_directory(out_dir);
     // One process writes a run directory at a time: a second run (or resume) into it is
     // refused while the first holds the claim, and a new run checks again, under the claim,
     // that the directory is still empty (another run may have filled it meanwhile).
-    const DirectoryLock claim(out_dir, resuming ? "resume" : "--out");
-    if (!resuming && !fs::is_empty(out_dir))
-        throw InputError(fmt::format("--out {}: exists and is not empty; nothing is "
-                                     "overwritten, choose a new directory",
-                                     out_dir));
+    std::vector<std::string> created;
+    const std::unique_ptr<DirectoryLock> claim =
+        resuming ? std::make_unique<DirectoryLock>(out_dir, "resume")
+                 : claim_new_directory(out_dir, "--out", &created);
     const auto scenario_json = resolved_json(c);
     const fs::path dir(out_dir);
     std::optional<AnyTrajectoryWriter> trajectory;
