@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <utility>
 #include <fmt/format.h>
 #include <regex>
 #include <stdexcept>
@@ -127,7 +128,7 @@ std::unique_ptr<DirectoryLock> claim_new_directory(const std::string& dir,
                                                    const std::string& option,
                                                    std::vector<std::string>* created) {
     std::vector<std::string> made = prepare_output_directory(dir);
-    if (created) *created = made;
+    if (created) *created = std::move(made);
     auto claim = std::make_unique<DirectoryLock>(dir, option);
     if (!fs::is_empty(dir))
         throw InputError(fmt::format("{} {}: exists and is not empty; nothing is "

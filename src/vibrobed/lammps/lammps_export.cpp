@@ -215,6 +215,22 @@ RunConfig as_lammps(const RunConfig& config) {
     return c;
 }
 
+/// The deck's time steps: per sample and per cycle (vibrobed's MD step, samples on steps)
+/// and the quarter cycle held before the plate moves (a plate in motion only).
+struct DeckSteps {
+    std::int64_t per_sample = 0;
+    std::int64_t per_cycle = 0;
+    std::int64_t hold = 0;
+};
+DeckSteps deck_steps(const RunConfig& lammps_config) {
+    const RunConfig& c = lammps_config;
+    DeckSteps d;
+    d.per_sample = lammps_steps_per_sample(c, resolved_md_options(c).timestep);
+    d.per_cycle = static_cast<std::int64_t>(c.run.samples_per_cycle) * d.per_sample;
+    d.hold = c.scenario.drive.moving() && c.scenario.box.has_plate() ? d.per_cycle / 4 : 0;
+    return d;
+}
+
 std::string data_file(const RunConfig& c, const Beads& b, const std::array<double, 6>& box) {
     const Scenario& s = c.scenario;
     std::string out = fmt::format("LAMMPS data file: initial state of a vibrobed {} scenario "
@@ -391,14 +407,10 @@ std::vector<InputError> lammps_problems(const RunConfig& config) {
     // The deck is one `run` (a second would convert the Tsuji coefficients again, see
     // lammps.md), and LAMMPS reads its step count as an int.
     {
-        const std::int64_t per_cycle =
-            static_cast<std::int64_t>(config.run.samples_per_cycle) *
-            lammps_steps_per_sample(config, resolved_md_options(config).timestep);
-        const bool hold = s.drive.moving() && s.box.has_plate();
+        const DeckSteps d = deck_steps(as_lammps(config));
         const double cycles = static_cast<double>(config.run.transient_cycles) +
                               static_cast<double>(config.run.measure_cycles);
-        const double steps = (hold ? static_cast<double>(per_cycle / 4) : 0.0) +
-                             cycles * static_cast<double>(per_cycle);
+        const double steps = static_cast<double>(d.hold) + cycles * static_cast<double>(d.per_cycle);
         constexpr double kMaxRunSteps = 2147483647.0;
         if (steps > kMaxRunSteps)
             out.emplace_back(
@@ -406,10 +418,9 @@ std::vector<InputError> lammps_problems(const RunConfig& config) {
                 fmt::format("with run.transient_cycles = {} the LAMMPS deck is one run of {:.4g} "
                             "steps ({} per cycle), beyond LAMMPS's limit of 2147483647 steps per "
                             "run command: at most {} cycles in all",
-                            config.run.transient_cycles, steps, per_cycle,
-                            static_cast<std::int64_t>(
-                                (kMaxRunSteps - (hold ? static_cast<double>(per_cycle / 4) : 0.0)) /
-                                static_cast<double>(per_cycle))));
+                            config.run.transient_cycles, steps, d.per_cycle,
+                            static_cast<std::int64_t>((kMaxRunSteps - static_cast<double>(d.hold)) /
+                                                      static_cast<double>(d.per_cycle))));
     }
     return out;
 }
@@ -442,13 +453,14 @@ LammpsDeck make_lammps_deck(const RunConfig& original) {
     // Time stepping: vibrobed's MD step, samples on steps, a quarter cycle on a step.
     DerivedParameters derived = derived_parameters(c);
     const MdOptions md = resolved_md_options(c);
+    const DeckSteps steps = deck_steps(c);
     p.period = c.period();
     p.samples_per_cycle = static_cast<std::int64_t>(c.run.samples_per_cycle);
-    p.steps_per_sample = lammps_steps_per_sample(c, md.timestep);
-    p.steps_per_cycle = p.samples_per_cycle * p.steps_per_sample;
+    p.steps_per_sample = steps.per_sample;
+    p.steps_per_cycle = steps.per_cycle;
     p.timestep = p.period / static_cast<double>(p.steps_per_cycle);
     const bool moving = s.drive.moving() && box.has_plate();
-    p.hold_steps = moving ? p.steps_per_cycle / 4 : 0;
+    p.hold_steps = steps.hold;
     p.transient_cycles = static_cast<std::int64_t>(c.run.transient_cycles);
     p.measure_cycles = static_cast<std::int64_t>(c.run.measure_cycles);
     if (derived.md) {
